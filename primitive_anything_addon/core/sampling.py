@@ -1,0 +1,200 @@
+"""Surface samples: of triangle meshes, of primitives, and of the outer surface of a union.
+
+All samplers take an explicit ``seed`` (None, int or np.random.Generator) and return
+float64 arrays: points (count, 3), unit normals (count, 3) and, for assemblies, the
+index of the primitive each point lies on.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .primitives import CUBOID, CYLINDER, ELLIPSOID, Assembly
+
+CONTACT_EPS = 2e-3  # nudge along the normal that turns coplanar contact into "inside"
+_CHUNK = 2_000_000  # point x primitive pairs per containment batch (bounded memory)
+
+
+def rng_of(seed):
+    return seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
+
+
+def sample_mesh_surface(vertices, faces, count, seed=None):
+    """Area-weighted points with face normals on a triangle mesh.
+
+    vertices : (v, 3) float;  faces : (f, 3) int;  count : int
+    returns points (count, 3), normals (count, 3)
+    Raises ValueError when the mesh has no area.
+    """
+    rng = rng_of(seed)
+    v = np.asarray(vertices, dtype=np.float64)
+    f = np.asarray(faces, dtype=np.int64)
+    if len(f) == 0 or len(v) == 0:
+        raise ValueError("the mesh has no faces")
+    a, b, c = v[f[:, 0]], v[f[:, 1]], v[f[:, 2]]
+    cross = np.cross(b - a, c - a)
+    area2 = np.linalg.norm(cross, axis=1)
+    total = area2.sum()
+    if not np.isfinite(total) or total <= 0:
+        raise ValueError("the mesh has no surface area")
+    face = rng.choice(len(f), size=count, p=area2 / total)
+    r1, r2 = rng.random(count), rng.random(count)
+    flip = r1 + r2 > 1
+    r1[flip], r2[flip] = 1 - r1[flip], 1 - r2[flip]
+    pts = a[face] + r1[:, None] * (b[face] - a[face]) + r2[:, None] * (c[face] - a[face])
+    nrm = cross[face] / np.maximum(area2[face], 1e-300)[:, None]
+    return pts, nrm
+
+
+def primitive_areas(assembly: Assembly):
+    """Approximate world surface area of each primitive, (n,)."""
+    s = np.maximum(assembly.scale, 1e-6)
+    sx, sy, sz = s[:, 0], s[:, 1], s[:, 2]
+    box = 8 * (sx * sy + sy * sz + sx * sz)
+    h = ((sx - sy) / (sx + sy)) ** 2
+    perimeter = np.pi * (sx + sy) * (1 + 3 * h / (10 + np.sqrt(4 - 3 * h)))  # Ramanujan
+    cyl = perimeter * 2 * sz + 2 * np.pi * sx * sy
+    p = 1.6075  # Knud Thomsen's approximation
+    ell = 4 * np.pi * (((sx * sy) ** p + (sx * sz) ** p + (sy * sz) ** p) / 3) ** (1 / p)
+    return np.where(assembly.kinds == CUBOID, box, np.where(assembly.kinds == CYLINDER, cyl, ell))
+
+
+def _canonical_samples(kinds, scale, rng):
+    """Points and canonical normals on canonical shapes, area-weighted for the given scale.
+
+    kinds (m,), scale (m, 3): the owner's kind and half-extents for each requested sample.
+    """
+    m = len(kinds)
+    q = np.zeros((m, 3))
+    n = np.zeros((m, 3))
+    sx, sy, sz = scale[:, 0], scale[:, 1], scale[:, 2]
+
+    box = np.flatnonzero(kinds == CUBOID)
+    if len(box):
+        w = np.stack([sy * sz, sx * sz, sx * sy], axis=1)[box]
+        u = rng.random(len(box)) * w.sum(1)
+        axis = (u[:, None] > np.cumsum(w, axis=1)).sum(1).clip(0, 2)
+        side = rng.choice([-1.0, 1.0], size=len(box))
+        pts = rng.uniform(-1, 1, size=(len(box), 3))
+        pts[np.arange(len(box)), axis] = side
+        q[box] = pts
+        n[box, :] = 0
+        n[box, axis] = side
+
+    cyl = np.flatnonzero(kinds == CYLINDER)
+    if len(cyl):
+        perim = np.pi * (sx + sy)[cyl]  # close enough to split lateral vs caps
+        lat_w = perim * 2 * sz[cyl]
+        cap_w = 2 * np.pi * (sx * sy)[cyl]
+        lateral = rng.random(len(cyl)) * (lat_w + cap_w) < lat_w
+        # Lateral: angle density follows the ellipse's arc length (rejection over 4 tries).
+        theta = rng.uniform(0, 2 * np.pi, size=(len(cyl), 4))
+        arc = np.sqrt((sx[cyl, None] * np.sin(theta)) ** 2 + (sy[cyl, None] * np.cos(theta)) ** 2)
+        ok = rng.random(theta.shape) * np.maximum(sx, sy)[cyl, None] <= arc
+        pick = np.where(ok.any(1), ok.argmax(1), 0)
+        th = theta[np.arange(len(cyl)), pick]
+        radius = np.sqrt(rng.random(len(cyl)))
+        phi = rng.uniform(0, 2 * np.pi, size=len(cyl))
+        cap_side = rng.choice([-1.0, 1.0], size=len(cyl))
+        q[cyl] = np.where(
+            lateral[:, None],
+            np.stack([np.cos(th), np.sin(th), rng.uniform(-1, 1, len(cyl))], 1),
+            np.stack([radius * np.cos(phi), radius * np.sin(phi), cap_side], 1),
+        )
+        n[cyl] = np.where(
+            lateral[:, None],
+            np.stack([np.cos(th), np.sin(th), np.zeros(len(cyl))], 1),
+            np.stack([np.zeros(len(cyl)), np.zeros(len(cyl)), cap_side], 1),
+        )
+
+    ell = np.flatnonzero(kinds == ELLIPSOID)
+    if len(ell):
+        d = rng.normal(size=(len(ell), 4, 3))
+        d /= np.linalg.norm(d, axis=-1, keepdims=True)
+        # Area element of the ellipsoid relative to the sphere: prod(s) * |d / s|.
+        s = scale[ell]
+        density = np.linalg.norm(d / s[:, None, :], axis=-1) * s.min(1)[:, None]
+        ok = rng.random(density.shape) <= density
+        pick = np.where(ok.any(1), ok.argmax(1), 0)
+        dd = d[np.arange(len(ell)), pick]
+        q[ell] = dd
+        n[ell] = dd
+    return q, n
+
+
+def sample_primitives(assembly: Assembly, count, seed=None):
+    """Area-weighted samples over all primitives (buried parts included).
+
+    returns points (count, 3), normals (count, 3), owner (count,) int
+    """
+    rng = rng_of(seed)
+    if len(assembly) == 0:
+        raise ValueError("the assembly is empty")
+    area = primitive_areas(assembly)
+    owner = rng.choice(len(assembly), size=count, p=area / area.sum())
+    s = np.maximum(assembly.scale[owner], 1e-6)
+    q, nc = _canonical_samples(assembly.kinds[owner], s, rng)
+    R = assembly.rotations()[owner]
+    pts = np.einsum("mij,mj->mi", R, q * s) + assembly.translation[owner]
+    nrm = np.einsum("mij,mj->mi", R, nc / s)
+    nrm /= np.maximum(np.linalg.norm(nrm, axis=1, keepdims=True), 1e-12)
+    return pts, nrm, owner
+
+
+def covered(assembly: Assembly, points, normals, owner, eps=CONTACT_EPS):
+    """True where a surface sample is buried in, or in coplanar contact with, another primitive.
+
+    Each sample is nudged by ``eps`` along its outward normal; if the nudged point is inside
+    (or on) any primitive, the sample is not on the outer surface of the union.
+    """
+    nudged = np.asarray(points) + eps * np.asarray(normals)
+    out = np.zeros(len(nudged), dtype=bool)
+    step = max(1, _CHUNK // max(1, len(assembly)))
+    for i in range(0, len(nudged), step):
+        inside = assembly.contains(nudged[i : i + step])
+        inside[np.arange(len(inside)), owner[i : i + step]] = False
+        out[i : i + step] = inside.any(1)
+    return out
+
+
+def sample_union_surface(assembly: Assembly, count, seed=None, eps=CONTACT_EPS):
+    """Samples on the outer surface of the union of an assembly.
+
+    Faces buried inside other primitives and faces in coplanar contact are dropped.
+    returns points (count, 3), normals (count, 3), owner (count,) int
+    """
+    rng = rng_of(seed)
+    kept_p, kept_n, kept_o, total = [], [], [], 0
+    batch = int(count * 1.5) + 16
+    for _ in range(8):
+        p, n, o = sample_primitives(assembly, batch, rng)
+        keep = ~covered(assembly, p, n, o, eps)
+        kept_p.append(p[keep]), kept_n.append(n[keep]), kept_o.append(o[keep])
+        total += int(keep.sum())
+        if total >= count:
+            break
+        frac = max(total / (batch * len(kept_p)), 0.05)
+        batch = int((count - total) / frac * 1.2) + 16
+    p, n, o = np.concatenate(kept_p), np.concatenate(kept_n), np.concatenate(kept_o)
+    if len(p) == 0:
+        raise ValueError("the assembly has no outer surface")
+    pick = rng.permutation(len(p))[:count] if len(p) >= count else rng.choice(len(p), count)
+    return p[pick], n[pick], o[pick]
+
+
+def farthest_point_order(points, k, seed=None):
+    """Indices putting ``k`` farthest-point samples first, then the remaining points.
+
+    The model uses the first k points as its query tokens, so both the NumPy engine and
+    training read them the same way from one ordered array.
+    """
+    p = np.asarray(points, dtype=np.float64)
+    m = len(p)
+    k = min(k, m)
+    chosen = np.empty(k, dtype=np.int64)
+    chosen[0] = rng_of(seed).integers(m)
+    dist = np.full(m, np.inf)
+    for i in range(1, k):
+        dist = np.minimum(dist, ((p - p[chosen[i - 1]]) ** 2).sum(1))
+        chosen[i] = int(dist.argmax())
+    rest = np.setdiff1d(np.arange(m), chosen, assume_unique=False)
+    return np.concatenate([chosen, rest])
