@@ -1,0 +1,184 @@
+"""Mesh in, primitives out: validation, sampling, model, refinement, back to user space.
+
+The one entry point shared by the Blender operator, the batch script, the CLI and the
+benchmarks, so that all of them give the same answer for the same input and seed.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import normalize
+from .decoding import DecodeOptions
+from .primitives import Assembly
+from .sampling import farthest_point_order, rng_of, sample_mesh_surface
+from .tokenizer import decode
+
+MAX_COORDINATE = 1e18  # beyond this, float64 areas lose all precision
+FLAT_RATIO = 1e-6  # thickness / size below which a mesh counts as flat
+QUALITY_MODES = ("fast", "best")
+
+
+class InputError(ValueError):
+    """Geometry the abstraction cannot work on; the message is meant for the user."""
+
+
+@dataclass
+class Settings:
+    """Everything a user can choose; the panel, the CLI and the batch script expose these.
+
+    n_points : surface samples drawn from the mesh (the model reads its own trained
+        count of them; refinement uses all)
+    seed : one seed for sampling and decoding
+    temperature, top_k, top_p : decoding (temperature 0 = greedy)
+    max_primitives : upper bound on the result's size
+    quality : "fast" (one pass) or "best" (best of several candidates per step)
+    refine, refine_strength : geometric refinement after decoding
+    symmetry : detect a mirror plane and make the result exactly symmetric
+    snap : close small gaps between parts that nearly touch
+    """
+
+    n_points: int = 4096
+    seed: int = 0
+    temperature: float = 0.0
+    top_k: int = 0
+    top_p: float = 1.0
+    max_primitives: int = 64
+    quality: str = "fast"
+    candidates: int = 5
+    refine: bool = True
+    refine_strength: float = 1.0
+    symmetry: bool = True
+    snap: bool = True
+
+    def check(self):
+        if self.quality not in QUALITY_MODES:
+            raise InputError(f"quality must be one of {', '.join(QUALITY_MODES)}, not {self.quality!r}")
+        if not 256 <= self.n_points <= 200_000:
+            raise InputError("n_points must be between 256 and 200000")
+        if not 1 <= self.max_primitives <= 144:
+            raise InputError("max_primitives must be between 1 and 144")
+        if self.temperature < 0 or not 0 < self.top_p <= 1 or self.top_k < 0:
+            raise InputError("temperature >= 0, top_k >= 0 and 0 < top_p <= 1 are required")
+
+    def decode_options(self):
+        return DecodeOptions(
+            temperature=self.temperature,
+            top_k=self.top_k,
+            top_p=self.top_p,
+            seed=self.seed,
+            max_primitives=self.max_primitives,
+            candidates=self.candidates if self.quality == "best" else 1,
+        )
+
+
+@dataclass
+class Result:
+    """assembly: in the input's own coordinates; normalized: the same in the model frame."""
+
+    assembly: Assembly
+    normalized: Assembly
+    matrix: np.ndarray  # 4x4, input coordinates -> model frame
+    points: np.ndarray  # (n, 3) model-frame samples of the input
+    normals: np.ndarray
+    tokens: np.ndarray  # (k, 10) what the model decoded, before refinement
+    timings: dict = field(default_factory=dict)
+
+    @property
+    def seconds(self):
+        return sum(self.timings.values())
+
+
+def check_mesh(vertices, faces):
+    """Validated float64 vertices and int64 triangles, or InputError with a one-line reason."""
+    try:
+        v = np.asarray(vertices, dtype=np.float64)
+        f = np.asarray(faces, dtype=np.int64)
+    except (TypeError, ValueError):
+        raise InputError("vertices and faces must be numeric arrays") from None
+    if v.ndim != 2 or v.shape[1] != 3 or len(v) == 0:
+        raise InputError("the mesh has no vertices")
+    if f.ndim != 2 or f.shape[1] != 3 or len(f) == 0:
+        raise InputError("the mesh has no faces")
+    if f.min() < 0 or f.max() >= len(v):
+        raise InputError("faces refer to vertices that do not exist")
+    used = v[np.unique(f)]
+    if not np.all(np.isfinite(used)):
+        raise InputError("the mesh has NaN or infinite coordinates")
+    if np.abs(used).max() > MAX_COORDINATE:
+        raise InputError(f"coordinates are too large (beyond {MAX_COORDINATE:g})")
+    extent = used.max(0) - used.min(0)
+    if extent.max() <= 0:
+        raise InputError("the mesh has zero size")
+    # Flatness: the smallest principal spread against the largest (rotation invariant).
+    centred = (used - used.mean(0)) / extent.max()
+    sv = np.linalg.svd(centred[:: max(1, len(centred) // 20000)], compute_uv=False)
+    if len(sv) < 3 or sv[2] <= FLAT_RATIO * sv[0]:
+        raise InputError("the mesh is flat (a single triangle or a plane); primitives need a 3D shape")
+    return v, f
+
+
+def abstract_mesh(vertices, faces, settings: Settings | None = None, model=None) -> Result:
+    """Abstract a triangle mesh (any coordinates) into primitives.
+
+    vertices : (v, 3) float;  faces : (f, 3) int
+    Raises InputError for unusable geometry and engine.WeightsError for a broken model.
+    """
+    settings = settings or Settings()
+    settings.check()
+    t0 = time.perf_counter()
+    v, f = check_mesh(vertices, faces)
+    M = normalize.normalization_matrix(v[np.unique(f)])
+    try:
+        points, normals = sample_mesh_surface(normalize.apply(M, v), f, settings.n_points, seed=settings.seed)
+    except ValueError as exc:
+        raise InputError(str(exc)) from None
+    sampling = time.perf_counter() - t0
+    result = abstract_points(points, normals, settings, model)
+    result.timings["sampling"] = sampling
+    result.matrix = M
+    result.assembly = result.normalized.transformed(np.linalg.inv(M))
+    return result
+
+
+def abstract_points(points, normals, settings: Settings | None = None, model=None) -> Result:
+    """Abstract surface samples already in the model frame (see normalize.py)."""
+    from .engine import load_model
+
+    settings = settings or Settings()
+    model = model or load_model()
+    timings = {}
+    t = time.perf_counter()
+    rng = rng_of(settings.seed)
+    pick = rng.permutation(len(points))[: model.n_points]
+    order = farthest_point_order(points[pick], model.n_latents, rng)
+    sub = pick[order]
+    tokens = model.generate(points[sub], normals[sub], settings.decode_options())
+    assembly = decode(tokens)
+    timings["model"] = time.perf_counter() - t
+    assembly = _postprocess(assembly, points, normals, settings, timings)
+    return Result(assembly, assembly, np.eye(4), points, normals, tokens, timings)
+
+
+def _postprocess(assembly, points, normals, settings, timings):
+    """Refinement, symmetry and snapping (each optional, each timed)."""
+    from . import refine as refine_mod
+
+    t = time.perf_counter()
+    plane = None
+    if settings.symmetry:
+        from .symmetry import detect_mirror, symmetrize
+
+        plane = detect_mirror(points, normals)
+    if settings.refine and settings.refine_strength > 0:
+        assembly = refine_mod.refine(assembly, points, normals, strength=settings.refine_strength, seed=settings.seed)
+    if settings.snap:
+        from .snapping import snap_contacts
+
+        assembly = snap_contacts(assembly)
+    if plane is not None:
+        assembly = symmetrize(assembly, plane)
+    timings["refine"] = time.perf_counter() - t
+    return assembly

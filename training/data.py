@@ -1,0 +1,79 @@
+"""Batches for training, generated on the fly from the procedural corpus.
+
+Sample i of a run is ``make_sample(train_seed(data_seed, i))``: a pure function of its
+index, so a resumed run continues with exactly the samples it had not seen, and the
+validation/test seeds (below TRAIN_SEED_BASE) never overlap with training.
+"""
+from __future__ import annotations
+
+import numpy as np
+import torch
+
+from primitive_anything_addon.core.sampling import farthest_point_order
+
+TRAIN_SEED_BASE = 1_000_000_000  # training seeds: data_seed * BASE + index (data_seed >= 1)
+VALIDATION_SEED = 10_000_000  # held-out objects: VALIDATION_SEED + k (also used by bench/)
+
+
+def train_seed(data_seed, index):
+    return int(data_seed) * TRAIN_SEED_BASE + int(index)
+
+
+def model_input(points, normals, n_latents, seed=0):
+    """Order points so that the first n_latents are farthest-point samples (the queries)."""
+    order = farthest_point_order(points, n_latents, seed)
+    return points[order].astype(np.float32), normals[order].astype(np.float32)
+
+
+def collate(samples, n_latents):
+    """List of corpus samples -> padded tensors (points, normals, rows, lengths)."""
+    n = max(1, max(len(s.tokens) for s in samples))
+    B = len(samples)
+    rows = np.zeros((B, n, 10), dtype=np.int64)
+    lengths = np.zeros(B, dtype=np.int64)
+    pts, nrm = [], []
+    for b, s in enumerate(samples):
+        rows[b, : len(s.tokens)] = s.tokens
+        lengths[b] = len(s.tokens)
+        p, q = model_input(s.points, s.normals, n_latents, seed=b)
+        pts.append(p), nrm.append(q)
+    return (torch.from_numpy(np.stack(pts)), torch.from_numpy(np.stack(nrm)), torch.from_numpy(rows), torch.from_numpy(lengths))
+
+
+class CorpusBatches(torch.utils.data.IterableDataset):
+    """Endless batches; samples are grouped by length (a pool at a time) to cut padding.
+
+    start, stride: this stream reads sample indices start, start + stride, ... so that
+    several ranks / loader workers split one sequence without overlap.
+    """
+
+    def __init__(self, data_seed, batch_size, n_points, n_latents, max_primitives, start=0, stride=1, pool=8):
+        super().__init__()
+        self.data_seed, self.batch_size = data_seed, batch_size
+        self.n_points, self.n_latents, self.max_primitives = n_points, n_latents, max_primitives
+        self.start, self.stride, self.pool = start, stride, pool
+
+    def __iter__(self):
+        from training.corpus import make_sample
+
+        info = torch.utils.data.get_worker_info()
+        w, nw = (info.id, info.num_workers) if info else (0, 1)
+        index = self.start + w * self.stride
+        step = self.stride * nw
+        pool_rng = np.random.default_rng(self.start + w)
+        while True:
+            samples = []
+            for _ in range(self.batch_size * self.pool):
+                seed = train_seed(self.data_seed, index)
+                samples.append(make_sample(seed, n_points=self.n_points, max_primitives=self.max_primitives))
+                index += step
+            samples.sort(key=lambda s: len(s.tokens))
+            batches = [samples[i : i + self.batch_size] for i in range(0, len(samples), self.batch_size)]
+            for k in pool_rng.permutation(len(batches)):
+                yield collate(batches[k], self.n_latents)
+
+
+def validation_samples(count, n_points, max_primitives, offset=0):
+    from training.corpus import make_sample
+
+    return [make_sample(VALIDATION_SEED + offset + k, n_points=n_points, max_primitives=max_primitives) for k in range(count)]

@@ -1,0 +1,57 @@
+"""Export a trained checkpoint as the add-on's bundled model: fp16 .npz + JSON config.
+
+    python -m training.export runs/main/ckpt.pt --out primitive_anything_addon/weights
+
+The .npz keys are the torch parameter names; the NumPy engine rebuilds the network from
+these two files alone (nothing is pickled, so Blender never unpickles anything).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+
+import numpy as np
+import torch
+
+from primitive_anything_addon.core.engine import CONFIG_FILE, FORMAT_VERSION, WEIGHTS_FILE
+
+NOT_EXPORTED = {"embed.axis"}  # buffers the engine recomputes
+
+
+def export_model(model, out_dir, training_info=None, dtype=np.float16):
+    """Write model.npz and model.json for ``model`` (a PrimitiveTransformer) into out_dir."""
+    os.makedirs(out_dir, exist_ok=True)
+    state = model.state_dict()
+    flat = {k: v.detach().cpu().numpy().astype(dtype) for k, v in state.items() if k not in NOT_EXPORTED}
+    names = {n for n, _ in model.named_parameters()}
+    assert names == set(flat), f"exported keys differ from parameters: {sorted(names ^ set(flat))}"
+    np.savez_compressed(os.path.join(out_dir, WEIGHTS_FILE), **flat)
+    meta = {
+        "format_version": FORMAT_VERSION,
+        "model": model.cfg.to_dict(),
+        "weights_dtype": np.dtype(dtype).name,
+        "parameters": int(sum(v.size for v in flat.values())),
+        "training": training_info or {},
+    }
+    with open(os.path.join(out_dir, CONFIG_FILE), "w", encoding="utf-8") as fh:
+        json.dump(meta, fh, indent=2)
+    return meta
+
+
+def main(argv=None):
+    from training.model import ModelConfig, PrimitiveTransformer
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("checkpoint")
+    ap.add_argument("--out", default="primitive_anything_addon/weights")
+    args = ap.parse_args(argv)
+    ckpt = torch.load(args.checkpoint, map_location="cpu", weights_only=False)
+    model = PrimitiveTransformer(ModelConfig(**ckpt["config"]))
+    model.load_state_dict(ckpt["model"])
+    meta = export_model(model, args.out, ckpt.get("training_info"))
+    print(f"wrote {args.out}: {meta['parameters']:,} parameters")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,210 @@
+"""Train the primitive transformer on the procedural corpus; resumable, CPU or GPU, DDP-ready.
+
+    nohup .venv/bin/python -m training.train --out runs/main --minutes 100 > train.log 2>&1 &
+    torchrun --nproc_per_node 2 -m training.train --out runs/ddp --backend gloo   # several processes
+
+Re-running the same command resumes from <out>/ckpt.pt.  Every --ckpt-minutes the model,
+optimizer and data position are saved; --minutes bounds the wall-clock time of this run.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+import time
+from dataclasses import fields
+
+import numpy as np
+import torch
+import torch.distributed as dist
+
+from training.data import CorpusBatches, collate, validation_samples
+from training.loss import PrimitiveLoss
+from training.model import ModelConfig, PrimitiveTransformer
+
+RESUME_JUMP = 1_000_000  # sample indices skipped at each resume, so no sample is seen twice
+
+
+def parse_args(argv=None):
+    ap = argparse.ArgumentParser(description="train the primitive transformer")
+    ap.add_argument("--out", required=True, help="run directory (checkpoint, log, config)")
+    ap.add_argument("--steps", type=int, default=6000, help="total optimizer steps (sets the LR schedule)")
+    ap.add_argument("--minutes", type=float, default=0, help="stop this run after this long (0 = no limit)")
+    ap.add_argument("--batch", type=int, default=32, help="samples per step per process")
+    ap.add_argument("--lr", type=float, default=6e-4)
+    ap.add_argument("--warmup", type=int, default=200)
+    ap.add_argument("--weight-decay", type=float, default=0.05)
+    ap.add_argument("--chamfer-weight", type=float, default=2.0)
+    ap.add_argument("--data-seed", type=int, default=1)
+    ap.add_argument("--workers", type=int, default=1, help="data loader processes per training process")
+    ap.add_argument("--val-every", type=int, default=250)
+    ap.add_argument("--val-count", type=int, default=64)
+    ap.add_argument("--ckpt-minutes", type=float, default=5)
+    ap.add_argument("--threads", type=int, default=0, help="torch threads (0 = torch default)")
+    ap.add_argument("--backend", default=None, help="DDP backend (default: nccl on GPU, gloo on CPU)")
+    for f in fields(ModelConfig):  # model size flags, e.g. --width 192 --depth 6
+        ap.add_argument("--" + f.name.replace("_", "-"), type=type(f.default), default=f.default)
+    return ap.parse_args(argv)
+
+
+def lr_at(step, args):
+    if step < args.warmup:
+        return args.lr * (step + 1) / args.warmup
+    progress = min(1.0, (step - args.warmup) / max(1, args.steps - args.warmup))
+    return args.lr * (0.05 + 0.95 * 0.5 * (1 + math.cos(math.pi * progress)))
+
+
+def setup_distributed(args):
+    world = int(os.environ.get("WORLD_SIZE", "1"))
+    if world > 1:
+        backend = args.backend or ("nccl" if torch.cuda.is_available() else "gloo")
+        dist.init_process_group(backend)
+        return dist.get_rank(), world
+    return 0, 1
+
+
+def device_for(rank):
+    if torch.cuda.is_available():
+        torch.cuda.set_device(rank % torch.cuda.device_count())
+        return torch.device("cuda", rank % torch.cuda.device_count())
+    return torch.device("cpu")
+
+
+@torch.no_grad()
+def validate(model, loss_fn, val, n_latents, device):
+    """Teacher-forced validation loss (and per-part losses) on fixed held-out samples."""
+    model.eval()
+    totals, count = {}, 0
+    for i in range(0, len(val), 16):
+        pts, nrm, rows, lengths = (t.to(device) for t in collate(val[i : i + 16], n_latents))
+        loss, parts = loss_fn(model(pts, nrm, rows), rows, lengths)
+        for k, v in {"loss": float(loss), **parts}.items():
+            totals[k] = totals.get(k, 0.0) + v * len(lengths)
+        count += len(lengths)
+    model.train()
+    return {k: v / count for k, v in totals.items()}
+
+
+def save(path, model, opt, step, args, data_base, started_step, training_info):
+    tmp = path + ".tmp"
+    torch.save(
+        {
+            "model": model.state_dict(),
+            "opt": opt.state_dict(),
+            "step": step,
+            "config": model.cfg.to_dict(),
+            "args": vars(args),
+            "data_base": data_base,
+            "segment_start_step": started_step,
+            "training_info": training_info,
+        },
+        tmp,
+    )
+    os.replace(tmp, path)  # never leave a half-written checkpoint
+
+
+def main(argv=None):
+    args = parse_args(argv)
+    rank, world = setup_distributed(args)
+    device = device_for(rank)
+    if args.threads:
+        torch.set_num_threads(args.threads)
+    torch.manual_seed(1234 + rank)
+    os.makedirs(args.out, exist_ok=True)
+    ckpt_path = os.path.join(args.out, "ckpt.pt")
+
+    cfg = ModelConfig(**{f.name: getattr(args, f.name) for f in fields(ModelConfig)})
+    step, data_base, info = 0, 0, {}
+    ckpt = torch.load(ckpt_path, map_location="cpu", weights_only=False) if os.path.exists(ckpt_path) else None
+    if ckpt:
+        cfg = ModelConfig(**ckpt["config"])  # the run's model is fixed by its first segment
+        step = ckpt["step"]
+        data_base = ckpt["data_base"] + (step - ckpt["segment_start_step"]) * args.batch * world + RESUME_JUMP
+        info = ckpt.get("training_info", {})
+    model = PrimitiveTransformer(cfg).to(device)
+    decay = [p for n, p in model.named_parameters() if p.dim() >= 2 and "emb" not in n and n != "pos"]
+    other = [p for n, p in model.named_parameters() if not (p.dim() >= 2 and "emb" not in n and n != "pos")]
+    opt = torch.optim.AdamW([{"params": decay, "weight_decay": args.weight_decay}, {"params": other, "weight_decay": 0.0}], lr=args.lr, betas=(0.9, 0.98))
+    if ckpt:
+        model.load_state_dict(ckpt["model"])
+        opt.load_state_dict(ckpt["opt"])
+    ddp = torch.nn.parallel.DistributedDataParallel(model) if world > 1 else model
+    loss_fn = PrimitiveLoss(chamfer_weight=args.chamfer_weight).to(device)
+
+    stream = CorpusBatches(args.data_seed, args.batch, cfg.n_points, cfg.n_latents, cfg.max_primitives, start=data_base + rank, stride=world)
+    loader = torch.utils.data.DataLoader(stream, batch_size=None, num_workers=args.workers, persistent_workers=args.workers > 0, prefetch_factor=4 if args.workers else None)
+    val = validation_samples(args.val_count, cfg.n_points, cfg.max_primitives) if rank == 0 else []
+
+    log_path = os.path.join(args.out, "log.jsonl")
+    if rank == 0:
+        with open(os.path.join(args.out, "config.json"), "w") as fh:
+            json.dump({"model": cfg.to_dict(), "args": vars(args), "command": " ".join(sys.argv)}, fh, indent=2)
+        print(f"model {model.num_params() / 1e6:.2f}M parameters, resuming at step {step}, data index {data_base}", flush=True)
+
+    segment_start, t_start, t_ckpt = step, time.time(), time.time()
+    seen, t_rate, loss_avg = 0, time.time(), None
+    bar = _progress(args.steps, step, rank)
+    for pts, nrm, rows, lengths in loader:
+        if step >= args.steps:
+            break
+        pts, nrm, rows, lengths = (t.to(device, non_blocking=True) for t in (pts, nrm, rows, lengths))
+        for g in opt.param_groups:
+            g["lr"] = lr_at(step, args)
+        loss, parts = loss_fn(ddp(pts, nrm, rows), rows, lengths)
+        opt.zero_grad(set_to_none=True)
+        loss.backward()
+        torch.nn.utils.clip_grad_norm_(model.parameters(), 1.0)
+        opt.step()
+        step += 1
+        seen += len(lengths) * world
+        loss_avg = float(loss) if loss_avg is None else 0.98 * loss_avg + 0.02 * float(loss)
+        if rank != 0:
+            continue
+        rate = seen / max(1e-9, time.time() - t_rate)
+        bar(step, f"loss {loss_avg:.3f} cd {parts['cd']:.4f} {rate:.1f} samples/s")
+        record = None
+        if step % 50 == 0:
+            record = {"step": step, "loss": loss_avg, **parts, "lr": lr_at(step, args), "samples_per_s": rate, "elapsed_s": time.time() - t_start}
+        if step % args.val_every == 0 or step == args.steps:
+            v = validate(model, loss_fn, val, cfg.n_latents, device)
+            record = {**(record or {"step": step}), **{"val_" + k: x for k, x in v.items()}}
+            info = {"steps": step, "data_seed": args.data_seed, "batch": args.batch * world, "samples_per_s": rate, "validation": v}
+            print(f"\nstep {step} val " + " ".join(f"{k} {x:.4f}" for k, x in v.items()), flush=True)
+        if record:
+            with open(log_path, "a") as fh:
+                fh.write(json.dumps(record) + "\n")
+        out_of_time = args.minutes and time.time() - t_start > args.minutes * 60
+        if time.time() - t_ckpt > args.ckpt_minutes * 60 or step == args.steps or out_of_time:
+            save(ckpt_path, model, opt, step, args, data_base, segment_start, info)
+            t_ckpt = time.time()
+        if out_of_time:
+            print(f"\ntime limit reached at step {step}", flush=True)
+            break
+    if world > 1:
+        dist.barrier()
+        dist.destroy_process_group()
+
+
+def _progress(total, start, rank):
+    """A one-line progress bar on stderr (tqdm when available)."""
+    if rank != 0:
+        return lambda step, text: None
+    try:
+        from tqdm import tqdm
+
+        bar = tqdm(total=total, initial=start, dynamic_ncols=True, mininterval=5)
+
+        def update(step, text):
+            bar.n = step
+            bar.set_postfix_str(text, refresh=False)
+            bar.refresh() if step % 10 == 0 else None
+
+        return update
+    except ImportError:
+        return lambda step, text: print(f"step {step}/{total} {text}", flush=True) if step % 50 == 0 else None
+
+
+if __name__ == "__main__":
+    main()
