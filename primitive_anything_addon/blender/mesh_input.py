@@ -1,0 +1,71 @@
+"""Blender object -> world-space triangles as NumPy arrays.
+
+The geometry is the evaluated one (modifiers as displayed; curves, text, surfaces and
+metaballs through their evaluated mesh), read with ``foreach_get`` into float32/int32
+buffers, never Python lists, so a million-face mesh costs tens of MB.  Meshes with more
+than ``MAX_TRIANGLES`` triangles are reduced to a seeded uniform subset of them: the
+core samples its points area-weighted over the triangles it gets, so a uniform subset
+keeps the surface distribution (in expectation) at bounded cost.
+"""
+import numpy as np
+
+GEOMETRY_TYPES = {"MESH", "CURVE", "SURFACE", "FONT", "META"}
+MAX_TRIANGLES = 500_000
+MAX_COORDINATE = 1.0e8  # beyond this float32 editing breaks down (1e8 m: ~8 m steps)
+
+
+class GeometryError(ValueError):
+    """The object yields no usable geometry; the message is one line for the user."""
+
+
+def has_geometry_type(obj):
+    return obj is not None and obj.type in GEOMETRY_TYPES
+
+
+def _read_mesh(mesh):
+    """(v, 3) float32 local vertices and (t, 3) int32 triangles of a mesh datablock."""
+    nv = len(mesh.vertices)
+    co = np.empty(nv * 3, dtype=np.float32)
+    mesh.vertices.foreach_get("co", co)
+    mesh.calc_loop_triangles()
+    nt = len(mesh.loop_triangles)
+    tris = np.empty(nt * 3, dtype=np.int32)
+    mesh.loop_triangles.foreach_get("vertices", tris)
+    return co.reshape(nv, 3), tris.reshape(nt, 3)
+
+
+def world_geometry(obj, depsgraph, seed=0, max_triangles=MAX_TRIANGLES):
+    """World-space (v, 3) float64 vertices and (f, 3) int64 faces of obj as displayed.
+
+    Raises GeometryError for objects without faces and for non-finite or huge coordinates.
+    """
+    if not has_geometry_type(obj):
+        raise GeometryError(f"{obj.name!r} is a {obj.type.lower()} object, which has no surface")
+    evaluated = obj.evaluated_get(depsgraph)
+    try:
+        mesh = evaluated.to_mesh(preserve_all_data_layers=False, depsgraph=depsgraph)
+    except RuntimeError as e:
+        raise GeometryError(f"{obj.name!r}: Blender could not make a mesh of it ({e})") from None
+    try:
+        if mesh is None:
+            raise GeometryError(f"{obj.name!r} has no geometry")
+        co, tris = _read_mesh(mesh)
+    finally:
+        evaluated.to_mesh_clear()
+    if len(tris) == 0:
+        hint = " (a curve or text needs Extrude or Bevel depth)" if obj.type in {"CURVE", "FONT"} else ""
+        raise GeometryError(f"{obj.name!r} has no faces{hint}")
+    if len(tris) > max_triangles:
+        keep = np.random.default_rng(seed).choice(len(tris), size=max_triangles, replace=False)
+        tris = tris[np.sort(keep)]
+    used, faces = np.unique(tris, return_inverse=True)
+    local = co[used].astype(np.float64)  # only the vertices the kept triangles use
+    if not np.isfinite(local).all():
+        raise GeometryError(f"{obj.name!r} has vertices with NaN or infinite coordinates")
+    M = np.array(evaluated.matrix_world, dtype=np.float64)  # (4, 4)
+    world = local @ M[:3, :3].T + M[:3, 3]
+    if not np.isfinite(world).all() or np.abs(world).max() > MAX_COORDINATE:
+        raise GeometryError(
+            f"{obj.name!r} reaches coordinates beyond {MAX_COORDINATE:.0e}; scale it down or apply its transform"
+        )
+    return world, faces.reshape(-1, 3).astype(np.int64)

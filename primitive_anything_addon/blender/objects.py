@@ -1,0 +1,209 @@
+"""Core Assembly -> Blender objects, and back.
+
+Built with bpy.data and bmesh (no operators, no context): one collection per source,
+one mesh object per primitive whose location / rotation_euler ('XYZ') / scale are the
+primitive's translation / rotation / scale.  The canonical meshes equal Blender's own
+primitive_cube_add(size=2), primitive_cylinder_add(radius=1, depth=2) and
+primitive_uv_sphere_add(radius=1).
+"""
+import colorsys
+
+import bmesh
+import bpy
+import numpy as np
+
+KIND_PROP = "primitive_anything_kind"  # on each primitive object: "cuboid" / "cylinder" / "ellipsoid"
+INDEX_PROP = "primitive_anything_index"
+SOURCE_PROP = "primitive_anything_source"  # on each result collection: the source object's name
+SETTINGS_PROP = "primitive_anything_settings"  # on each result collection: JSON of the settings used
+
+# Kind colours (linear RGBA): warm boxes, teal cylinders, violet spheres.
+KIND_COLORS = (
+    (0.80, 0.42, 0.16, 1.0),
+    (0.10, 0.55, 0.58, 1.0),
+    (0.50, 0.30, 0.72, 1.0),
+)
+CYLINDER_SEGMENTS = 32
+SPHERE_SEGMENTS, SPHERE_RINGS = 32, 16
+
+
+def kind_names():
+    from ..core.primitives import KINDS
+
+    return KINDS
+
+
+def _canonical_bmesh(kind):
+    bm = bmesh.new()
+    if kind == 0:
+        bmesh.ops.create_cube(bm, size=2.0)
+    elif kind == 1:
+        bmesh.ops.create_cone(bm, cap_ends=True, cap_tris=False, segments=CYLINDER_SEGMENTS,
+                              radius1=1.0, radius2=1.0, depth=2.0)
+    else:
+        bmesh.ops.create_uvsphere(bm, u_segments=SPHERE_SEGMENTS, v_segments=SPHERE_RINGS, radius=1.0)
+        for face in bm.faces:
+            face.smooth = True
+    return bm
+
+
+class MeshFactory:
+    """Makes a fresh mesh datablock of a canonical shape (each object gets its own, to edit)."""
+
+    def __init__(self):
+        self._bms = {}
+
+    def new(self, kind, name):
+        bm = self._bms.get(kind)
+        if bm is None:
+            bm = self._bms[kind] = _canonical_bmesh(kind)
+        mesh = bpy.data.meshes.new(name)
+        bm.to_mesh(mesh)
+        return mesh
+
+    def free(self):
+        for bm in self._bms.values():
+            bm.free()
+        self._bms.clear()
+
+
+def kind_material(kind):
+    """The shared material of a kind, made once per file."""
+    name = f"Primitive {kind_names()[kind].capitalize()}"
+    mat = bpy.data.materials.get(name)
+    if mat is not None:
+        return mat
+    mat = bpy.data.materials.new(name)
+    mat.diffuse_color = KIND_COLORS[kind]  # solid viewport, Workbench
+    if mat.node_tree is None:  # Blender < 5 makes materials without nodes
+        mat.use_nodes = True
+    nodes = mat.node_tree.nodes
+    bsdf = next((n for n in nodes if n.type == "BSDF_PRINCIPLED"), None)
+    if bsdf is not None:
+        # Base colour from the object's colour: the kind's colour, or one per primitive.
+        info = nodes.new("ShaderNodeObjectInfo")
+        info.location = (bsdf.location.x - 250, bsdf.location.y)
+        mat.node_tree.links.new(info.outputs["Color"], bsdf.inputs["Base Color"])
+        bsdf.inputs["Roughness"].default_value = 0.6
+    return mat
+
+
+def primitive_colors(kinds, per_primitive):
+    """(n, 4) RGBA object colours: the kind's colour, or well-spread hues per primitive."""
+    if not per_primitive:
+        return [KIND_COLORS[k] for k in kinds]
+    golden = 0.618033988749895
+    return [(*colorsys.hsv_to_rgb((0.07 + i * golden) % 1.0, 0.65, 0.85), 1.0) for i in range(len(kinds))]
+
+
+def primitive_name(source_name, index, kind):
+    return f"{source_name}_{index:02d}_{kind_names()[kind]}"
+
+
+def can_parent(source):
+    """False for path curves: Blender moves the children of such a curve along its path."""
+    if source is None:
+        return False
+    return not (source.type == "CURVE" and getattr(source.data, "use_path", False))
+
+
+def result_collections(source_name):
+    """Collections made earlier for this source (found by their tag, not by name)."""
+    return [c for c in bpy.data.collections if c.get(SOURCE_PROP) == source_name]
+
+
+def remove_collection(coll):
+    """Delete a result collection with its objects and their meshes."""
+    for obj in list(coll.objects):
+        mesh = obj.data if obj.type == "MESH" else None
+        bpy.data.objects.remove(obj)
+        if mesh is not None and mesh.users == 0:
+            bpy.data.meshes.remove(mesh)
+    bpy.data.collections.remove(coll)
+
+
+def _parent_collection(scene, source):
+    if source is not None:
+        for coll in source.users_collection:
+            if coll == scene.collection or coll in scene.collection.children_recursive:
+                return coll
+    return scene.collection
+
+
+def build_assembly(scene, assembly, name, source=None, parent=False, color_per_primitive=False,
+                   settings_json=None):
+    """Create a collection called name holding one object per primitive; returns it.
+
+    The primitives' world matrices are the assembly's, parented to source or not.
+    Everything made is removed again if anything fails, so the file is left as it was.
+    """
+    created_objects, created_meshes, coll = [], [], None
+    factory = MeshFactory()
+    try:
+        coll = bpy.data.collections.new(name)
+        if source is not None:
+            coll[SOURCE_PROP] = source.name
+        if settings_json is not None:
+            coll[SETTINGS_PROP] = settings_json
+        base = source.name if source is not None else name
+        parent = parent and can_parent(source)
+        parent_inverse = source.matrix_world.inverted_safe() if parent else None
+        colors = primitive_colors(assembly.kinds, color_per_primitive)
+        for i in range(len(assembly)):
+            kind = int(assembly.kinds[i])
+            obj_name = primitive_name(base, i, kind)
+            mesh = factory.new(kind, obj_name)
+            created_meshes.append(mesh)
+            mesh.materials.append(kind_material(kind))
+            obj = bpy.data.objects.new(obj_name, mesh)
+            created_objects.append(obj)
+            obj.rotation_mode = "XYZ"
+            obj.location = assembly.translation[i]
+            obj.rotation_euler = assembly.rotation[i]
+            obj.scale = assembly.scale[i]
+            obj.color = colors[i]
+            obj[KIND_PROP] = kind_names()[kind]
+            obj[INDEX_PROP] = i
+            if parent_inverse is not None:
+                obj.parent = source
+                obj.matrix_parent_inverse = parent_inverse
+            coll.objects.link(obj)
+        _parent_collection(scene, source).children.link(coll)
+    except Exception:
+        for obj in created_objects:
+            bpy.data.objects.remove(obj)
+        for mesh in created_meshes:
+            bpy.data.meshes.remove(mesh)
+        if coll is not None:
+            bpy.data.collections.remove(coll)
+        raise
+    finally:
+        factory.free()
+    return coll
+
+
+def settle_names(coll, name):
+    """Give a collection and its primitives their intended names once older ones are gone."""
+    coll.name = name
+    for obj in coll.objects:
+        if KIND_PROP in obj:
+            base = coll.get(SOURCE_PROP, name)
+            obj.name = primitive_name(base, int(obj[INDEX_PROP]), kind_names().index(obj[KIND_PROP]))
+            obj.data.name = obj.name
+
+
+def is_primitive(obj):
+    return obj is not None and obj.type == "MESH" and KIND_PROP in obj
+
+
+def assembly_from_objects(objs):
+    """Core Assembly of primitive objects, from their world matrices (edits included)."""
+    from ..core.primitives import Assembly, decompose_matrix, kind_index
+
+    objs = sorted(objs, key=lambda o: (o.get(INDEX_PROP, 0), o.name))
+    if not objs:
+        return Assembly()
+    kinds = [kind_index(o[KIND_PROP]) for o in objs]
+    M = np.array([np.array(o.matrix_world, dtype=np.float64) for o in objs])  # (n, 4, 4)
+    t, r, s = decompose_matrix(M)
+    return Assembly(kinds, t, r, s)
