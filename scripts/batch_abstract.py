@@ -29,6 +29,7 @@ import bpy
 REPO = Path(__file__).resolve().parents[1]
 OPERATOR_CLASS = "OBJECT_OT_primitive_anything_abstract"
 FORMATS = (".blend", ".json", ".glb", ".gltf")
+SURFACE_TYPES = {"MESH", "CURVE", "SURFACE", "FONT", "META"}
 
 
 def parse_args(argv):
@@ -47,6 +48,7 @@ def parse_args(argv):
     ap.add_argument("--refine-strength", type=float)
     ap.add_argument("--no-refine", dest="refine", action="store_false", default=None)
     ap.add_argument("--no-symmetry", dest="symmetry", action="store_false", default=None)
+    ap.add_argument("--no-snap", dest="snap", action="store_false", default=None, help="keep small gaps")
     ap.add_argument("--no-parent", dest="parent_to_source", action="store_false", default=None)
     ap.add_argument("--hide-source", action="store_true", default=None)
     ap.add_argument("--color-per-primitive", action="store_true", default=None)
@@ -80,12 +82,16 @@ def pick_objects(scene, names):
     missing = [n for n in names if scene.objects.get(n) is None]
     if missing:
         raise RuntimeError(f"no object named {', '.join(missing)} in scene {scene.name!r}")
-    return [scene.objects[n] for n in names]
+    objs = [scene.objects[n] for n in names]
+    flat = [f"{o.name} ({o.type.lower()})" for o in objs if o.type not in SURFACE_TYPES]
+    if flat:
+        raise RuntimeError(f"no surface to abstract in {', '.join(flat)}")
+    return objs
 
 
 def operator_kwargs(args):
     names = ("seed", "n_points", "max_primitives", "quality", "temperature", "top_k", "top_p",
-             "refine_strength", "refine", "symmetry", "parent_to_source", "hide_source", "color_per_primitive")
+             "refine_strength", "refine", "symmetry", "snap", "parent_to_source", "hide_source", "color_per_primitive")
     return {n: getattr(args, n) for n in names if getattr(args, n) is not None}
 
 
@@ -154,7 +160,9 @@ def main(argv):
         collections = abstract(context, objs, operator_kwargs(args))
         written = save(context, package, args.out, collections)
     except (RuntimeError, OSError) as e:
-        print(f"error: {str(e).strip()}", file=sys.stderr)
+        message = str(e).strip()
+        message = message[len("Error: "):] if message.startswith("Error: ") else message  # Blender's prefix
+        print(f"error: {message}", file=sys.stderr)
         return 1
     count = sum(len(c.objects) for c in collections.values())
     print(f"abstracted {len(objs)} object(s) into {count} primitives")

@@ -90,8 +90,11 @@ class IMPORT_SCENE_OT_primitive_anything_json(bpy.types.Operator, ImportHelper):
 
         try:
             assembly, _meta = read_json(self.filepath)
-        except (OSError, AssemblyFormatError, ValueError) as e:
-            self.report({"ERROR"}, f"Could not read {self.filepath}: {e}")
+        except AssemblyFormatError as e:  # names the file and the first problem
+            self.report({"ERROR"}, f"Not a primitive assembly: {e}")
+            return {"CANCELLED"}
+        except OSError as e:
+            self.report({"ERROR"}, f"Could not read {self.filepath}: {e.strerror or e}")
             return {"CANCELLED"}
         if len(assembly) == 0:
             self.report({"ERROR"}, f"{self.filepath} holds no primitives")

@@ -1,0 +1,89 @@
+"""Export / import of assemblies as the core's JSON, from Blender.
+
+    .venv/bin/python -m pytest blender_tests/test_addon_io.py -q
+"""
+from addon_fixtures import *  # noqa: F401,F403  (first: it redirects Blender's user folder)
+from addon_fixtures import select_only
+
+import json
+
+import bpy
+import numpy as np
+import pytest
+
+FAST = dict(n_points=1024, max_primitives=5, refine=False, symmetry=False, snap=False)
+
+
+def abstracted_suzanne():
+    bpy.ops.mesh.primitive_monkey_add(location=(0.5, 1.0, -1.0), rotation=(0.3, 0.0, 0.2))
+    suzanne = bpy.context.active_object
+    run_abstract([suzanne], seed=2, **FAST)
+    return suzanne, primitives_of("Suzanne")[1]
+
+
+def export(objs, path):
+    select_only(objs)
+    with bpy.context.temp_override(selected_objects=list(objs)):
+        return bpy.ops.export_scene.primitive_anything_json(filepath=str(path))
+
+
+def world(objs):
+    bpy.context.view_layer.update()
+    return np.array([np.array(o.matrix_world) for o in objs])
+
+
+def test_export_from_the_source_round_trips(tiny, tmp_path):
+    suzanne, prims = abstracted_suzanne()
+    path = tmp_path / "suzanne.json"
+    assert export([suzanne], path) == {"FINISHED"}
+    assembly, meta = core("assembly_io").read_json(path)
+    np.testing.assert_allclose(assembly.matrices(), world(prims), atol=1e-5)
+    assert [core("primitives").KINDS[k] for k in assembly.kinds] == [o[KIND_PROP] for o in prims]
+    assert meta["sources"] == ["Suzanne"] and meta["settings"]["seed"] == 2
+
+    before = len(bpy.data.objects)
+    assert bpy.ops.import_scene.primitive_anything_json(filepath=str(path)) == {"FINISHED"}
+    coll = bpy.data.collections["suzanne"]
+    imported = sorted(coll.objects, key=lambda o: o[INDEX_PROP])
+    assert len(bpy.data.objects) == before + len(prims)
+    assert all(o.parent is None for o in imported)
+    np.testing.assert_allclose(world(imported), world(prims), atol=1e-5)
+
+
+def test_export_keeps_the_artists_edits(tiny, tmp_path):
+    suzanne, prims = abstracted_suzanne()
+    prims[0].location.x += 0.25
+    prims[1].rotation_euler.z += 0.5
+    suzanne.location.z += 1.0  # moving the parent moves its primitives
+    export(prims, tmp_path / "edited.json")
+    assembly, _ = core("assembly_io").read_json(tmp_path / "edited.json")
+    np.testing.assert_allclose(assembly.matrices(), world(prims), atol=1e-5)
+
+
+def test_export_needs_primitives(clean_scene, tmp_path):
+    bpy.ops.mesh.primitive_monkey_add()
+    with pytest.raises(RuntimeError, match="Select primitives"):
+        export([bpy.context.active_object], tmp_path / "x.json")
+    assert not (tmp_path / "x.json").exists()
+
+
+@pytest.mark.parametrize("text, match", [
+    ("not json", "not valid JSON"),
+    (json.dumps({"format": "something else"}), "not a primitive assembly"),
+    (json.dumps({"format": "primitive_anything.assembly", "version": 1, "rotation_mode": "XYZ",
+                 "primitives": []}), "holds no primitives"),
+])
+def test_import_rejects_bad_files(clean_scene, tmp_path, text, match):
+    path = tmp_path / "bad.json"
+    path.write_text(text)
+    before = counts()
+    with pytest.raises(RuntimeError, match=match):
+        bpy.ops.import_scene.primitive_anything_json(filepath=str(path))
+    assert counts() == before
+
+
+def test_import_missing_file(clean_scene, tmp_path):
+    before = counts()
+    with pytest.raises(RuntimeError, match="Could not read"):
+        bpy.ops.import_scene.primitive_anything_json(filepath=str(tmp_path / "nope.json"))
+    assert counts() == before
