@@ -12,6 +12,7 @@ from .primitives import CUBOID, CYLINDER, ELLIPSOID, Assembly
 
 CONTACT_EPS = 2e-3  # nudge along the normal that turns coplanar contact into "inside"
 _CHUNK = 2_000_000  # point x primitive pairs per containment batch (bounded memory)
+_REJECTION_ROUNDS = 40  # redraws for curved surfaces; leftovers < 2**-40
 
 
 def rng_of(seed):
@@ -50,12 +51,42 @@ def primitive_areas(assembly: Assembly):
     s = np.maximum(assembly.scale, 1e-6)
     sx, sy, sz = s[:, 0], s[:, 1], s[:, 2]
     box = 8 * (sx * sy + sy * sz + sx * sz)
-    h = ((sx - sy) / (sx + sy)) ** 2
-    perimeter = np.pi * (sx + sy) * (1 + 3 * h / (10 + np.sqrt(4 - 3 * h)))  # Ramanujan
-    cyl = perimeter * 2 * sz + 2 * np.pi * sx * sy
+    cyl = _ellipse_perimeter(sx, sy) * 2 * sz + 2 * np.pi * sx * sy
     p = 1.6075  # Knud Thomsen's approximation
     ell = 4 * np.pi * (((sx * sy) ** p + (sx * sz) ** p + (sy * sz) ** p) / 3) ** (1 / p)
     return np.where(assembly.kinds == CUBOID, box, np.where(assembly.kinds == CYLINDER, cyl, ell))
+
+
+def _ellipse_perimeter(a, b):
+    """Ellipse perimeter, Ramanujan's second approximation: relative error < 4e-4 even when flat."""
+    h = ((a - b) / (a + b)) ** 2
+    return np.pi * (a + b) * (1 + 3 * h / (10 + np.sqrt(4 - 3 * h)))
+
+
+def _unit_vectors(rng, m):
+    d = rng.normal(size=(m, 3))
+    return d / np.linalg.norm(d, axis=1, keepdims=True)
+
+
+def _rejection_sample(m, propose, accept, rng, rounds=_REJECTION_ROUNDS):
+    """One accepted candidate per row, redrawing only the rejected rows.
+
+    propose(rows) -> (len(rows), ...) candidates;  accept(candidates, rows) -> (len(rows),)
+    acceptance probabilities in [0, 1].  Both samplers here accept at least half of their
+    candidates on average, so after ``rounds`` rounds the rows left (which keep their last,
+    unweighted candidate) are a fraction below 2**-rounds.  A fixed small number of tries
+    with a fallback was biased: flat discs and thin blades were off by up to 16% per region.
+    """
+    rows = np.arange(m)
+    out = propose(rows)
+    todo = rows[rng.random(m) > accept(out, rows)]
+    for _ in range(rounds):
+        if len(todo) == 0:
+            break
+        cand = propose(todo)
+        out[todo] = cand
+        todo = todo[rng.random(len(todo)) > accept(cand, todo)]
+    return out
 
 
 def _canonical_samples(kinds, scale, rng):
@@ -82,16 +113,19 @@ def _canonical_samples(kinds, scale, rng):
 
     cyl = np.flatnonzero(kinds == CYLINDER)
     if len(cyl):
-        perim = np.pi * (sx + sy)[cyl]  # close enough to split lateral vs caps
-        lat_w = perim * 2 * sz[cyl]
+        # The split between side and caps must use the true perimeter: pi * (a + b) is 18%
+        # short for a 20:1 ellipse, which starved thin blades' sides of samples.
+        lat_w = _ellipse_perimeter(sx[cyl], sy[cyl]) * 2 * sz[cyl]
         cap_w = 2 * np.pi * (sx * sy)[cyl]
         lateral = rng.random(len(cyl)) * (lat_w + cap_w) < lat_w
-        # Lateral: angle density follows the ellipse's arc length (rejection over 4 tries).
-        theta = rng.uniform(0, 2 * np.pi, size=(len(cyl), 4))
-        arc = np.sqrt((sx[cyl, None] * np.sin(theta)) ** 2 + (sy[cyl, None] * np.cos(theta)) ** 2)
-        ok = rng.random(theta.shape) * np.maximum(sx, sy)[cyl, None] <= arc
-        pick = np.where(ok.any(1), ok.argmax(1), 0)
-        th = theta[np.arange(len(cyl)), pick]
+        # Lateral: angle density follows the ellipse's arc length.
+        a, b = sx[cyl], sy[cyl]
+        th = _rejection_sample(
+            len(cyl),
+            lambda rows: rng.uniform(0, 2 * np.pi, size=len(rows)),
+            lambda t, rows: np.hypot(a[rows] * np.sin(t), b[rows] * np.cos(t)) / np.maximum(a, b)[rows],
+            rng,
+        )
         radius = np.sqrt(rng.random(len(cyl)))
         phi = rng.uniform(0, 2 * np.pi, size=len(cyl))
         cap_side = rng.choice([-1.0, 1.0], size=len(cyl))
@@ -108,14 +142,14 @@ def _canonical_samples(kinds, scale, rng):
 
     ell = np.flatnonzero(kinds == ELLIPSOID)
     if len(ell):
-        d = rng.normal(size=(len(ell), 4, 3))
-        d /= np.linalg.norm(d, axis=-1, keepdims=True)
         # Area element of the ellipsoid relative to the sphere: prod(s) * |d / s|.
         s = scale[ell]
-        density = np.linalg.norm(d / s[:, None, :], axis=-1) * s.min(1)[:, None]
-        ok = rng.random(density.shape) <= density
-        pick = np.where(ok.any(1), ok.argmax(1), 0)
-        dd = d[np.arange(len(ell)), pick]
+        dd = _rejection_sample(
+            len(ell),
+            lambda rows: _unit_vectors(rng, len(rows)),
+            lambda d, rows: np.linalg.norm(d / s[rows], axis=-1) * s[rows].min(1),
+            rng,
+        )
         q[ell] = dd
         n[ell] = dd
     return q, n
