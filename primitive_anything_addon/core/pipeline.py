@@ -15,6 +15,7 @@ from .decoding import DecodeOptions
 from .primitives import Assembly
 from .sampling import farthest_point_order, rng_of, sample_mesh_surface
 from .tokenizer import decode
+from .visibility import DENSE_SAMPLES, outer_surface_mask
 
 MAX_COORDINATE = 1e18  # beyond this, float64 areas lose all precision
 FLAT_RATIO = 1e-6  # thickness / size below which a mesh counts as flat
@@ -38,6 +39,7 @@ class Settings:
     refine, refine_strength : geometric refinement after decoding
     symmetry : detect a mirror plane and make the result exactly symmetric
     snap : close small gaps between parts that nearly touch
+    outer_only : drop samples on faces buried inside the shape (see visibility.py)
     """
 
     n_points: int = 4096
@@ -52,6 +54,7 @@ class Settings:
     refine_strength: float = 1.0
     symmetry: bool = True
     snap: bool = True
+    outer_only: bool = True
 
     def check(self):
         if self.quality not in QUALITY_MODES:
@@ -131,10 +134,14 @@ def abstract_mesh(vertices, faces, settings: Settings | None = None, model=None)
     t0 = time.perf_counter()
     v, f = check_mesh(vertices, faces)
     M = normalize.normalization_matrix(v[np.unique(f)])
+    count = max(settings.n_points, DENSE_SAMPLES) if settings.outer_only else settings.n_points
     try:
-        points, normals = sample_mesh_surface(normalize.apply(M, v), f, settings.n_points, seed=settings.seed)
+        points, normals = sample_mesh_surface(normalize.apply(M, v), f, count, seed=settings.seed)
     except ValueError as exc:
         raise InputError(str(exc)) from None
+    if settings.outer_only:  # samples are i.i.d., so the first kept ones are a fair subset
+        keep = outer_surface_mask(points)
+        points, normals = points[keep][: settings.n_points], normals[keep][: settings.n_points]
     sampling = time.perf_counter() - t0
     result = abstract_points(points, normals, settings, model)
     result.timings["sampling"] = sampling

@@ -1,0 +1,190 @@
+"""Command line: abstract mesh files into primitives (outside Blender; needs trimesh).
+
+    python -m primitive_anything_addon abstract chair.glb -o chair.json --glb chair_prims.glb --png chair.png
+    python -m primitive_anything_addon abstract meshes/ -o out/            # a folder, in parallel
+    python -m primitive_anything_addon abstract a.obj b.ply -o out/ --up auto
+
+Up axis: the model works in Blender's Z-up world.  glTF is Y-up by specification and OBJ
+is Y-up by habit, so (like Blender's importers) those are turned Z-up first; PLY, STL and
+OFF are read as Z-up.  --up x|y|z overrides that, --up auto tries all three and keeps the
+best-scoring result.  Results are always written in the file's own coordinates (JSON),
+and as Y-up glTF (GLB), so that they line up with the input in any viewer.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor
+
+import numpy as np
+
+EXTENSIONS = (".obj", ".ply", ".stl", ".off", ".glb", ".gltf")
+Y_UP_BY_DEFAULT = (".glb", ".gltf", ".obj")
+MAX_FILE_BYTES = 2 * 1024**3
+
+# File axes -> Z-up world, as proper rotations (columns: where the file's x, y, z go).
+UP_TO_WORLD = {
+    "z": np.eye(3),
+    "y": np.array([[1.0, 0, 0], [0, 0, -1], [0, 1, 0]]),  # Blender's glTF/OBJ import: (x, y, z) -> (x, -z, y)
+    "x": np.array([[0.0, 1, 0], [0, 0, 1], [1, 0, 0]]),  # file x becomes world z
+}
+WORLD_TO_GLTF = UP_TO_WORLD["y"].T
+
+
+class CliError(Exception):
+    """A one-line, user-facing failure for one input file."""
+
+
+def _homogeneous(R):
+    M = np.eye(4)
+    M[:3, :3] = R
+    return M
+
+
+def load_mesh(path):
+    """(vertices, faces) of a mesh file, scenes flattened with their node transforms."""
+    import trimesh
+
+    if not os.path.isfile(path):
+        raise CliError("file not found")
+    if os.path.getsize(path) > MAX_FILE_BYTES:
+        raise CliError("file is larger than 2 GB")
+    try:
+        mesh = trimesh.load(path, force="mesh", process=False)
+    except Exception as exc:  # trimesh raises many types for unreadable files
+        raise CliError(f"cannot read mesh ({type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else 'unknown error'})") from None
+    if not hasattr(mesh, "faces") or len(getattr(mesh, "faces", [])) == 0:
+        raise CliError("the file holds no triangles")
+    return np.asarray(mesh.vertices, dtype=np.float64), np.asarray(mesh.faces, dtype=np.int64)
+
+
+def default_up(path):
+    return "y" if os.path.splitext(path)[1].lower() in Y_UP_BY_DEFAULT else "z"
+
+
+def abstract_file(path, settings, up="default", model=None):
+    """Abstract one file.  Returns (assembly in file coordinates, result, up used, score)."""
+    from .core.metrics import chamfer
+    from .core.pipeline import abstract_mesh
+    from .core.sampling import sample_union_surface
+
+    v, f = load_mesh(path)
+    candidates = ("z", "y", "x") if up == "auto" else (default_up(path) if up == "default" else up,)
+    best = None
+    for axis in candidates:
+        to_world = _homogeneous(UP_TO_WORLD[axis])
+        result = abstract_mesh(v @ to_world[:3, :3].T, f, settings, model)
+        score = 0.0
+        if len(candidates) > 1:
+            pred, _, _ = sample_union_surface(result.normalized, 4096, seed=settings.seed)
+            score = chamfer(result.points, pred)
+        if best is None or score < best[3]:
+            best = (result.assembly.transformed(np.linalg.inv(to_world)), result, axis, score)
+    return best
+
+
+def _outputs(path, args, many):
+    stem = os.path.splitext(os.path.basename(path))[0]
+    if many:
+        out_dir = args.output
+        return (os.path.join(out_dir, stem + ".json"), os.path.join(out_dir, stem + ".glb") if args.glb is not False else None,
+                os.path.join(out_dir, stem + ".png") if args.png is not False else None)
+    json_path = args.output or stem + ".primitives.json"
+    return json_path, args.glb or None, args.png or None
+
+
+def _settings(args):
+    from .core.pipeline import Settings
+
+    return Settings(n_points=args.points, seed=args.seed, temperature=args.temperature, top_k=args.top_k, top_p=args.top_p,
+                    max_primitives=args.max_primitives, quality=args.quality, refine=not args.no_refine,
+                    refine_strength=args.refine_strength, symmetry=not args.no_symmetry, snap=not args.no_snap)
+
+
+def run_one(path, args, many):
+    """Process one file; returns a status line.  Never raises for bad input."""
+    from .core.assembly_io import export_mesh, write_json
+    from .core.engine import WeightsError
+    from .core.pipeline import InputError
+
+    t0 = time.perf_counter()
+    try:
+        json_path, glb_path, png_path = _outputs(path, args, many)
+        assembly, result, axis, _ = abstract_file(path, _settings(args), args.up)
+        meta = {"source": os.path.basename(path), "up_axis": axis, "seed": args.seed, "seconds": round(result.seconds, 3)}
+        write_json(json_path, assembly, metadata=meta)
+        if glb_path:
+            to_world = _homogeneous(UP_TO_WORLD[axis])
+            export_mesh(glb_path, assembly.transformed(_homogeneous(WORLD_TO_GLTF) @ to_world))
+        if png_path:
+            from .preview import render_comparison
+
+            render_comparison(png_path, result.points, result.normalized)
+    except (CliError, InputError, WeightsError, OSError, ValueError) as exc:
+        return False, f"{path}: error: {exc}"
+    return True, f"{path}: {len(assembly)} primitives in {time.perf_counter() - t0:.2f} s -> {json_path}"
+
+
+def expand_inputs(inputs):
+    files = []
+    for item in inputs:
+        if os.path.isdir(item):
+            files += sorted(os.path.join(item, n) for n in os.listdir(item) if n.lower().endswith(EXTENSIONS))
+        else:
+            files.append(item)
+    return files
+
+
+def build_parser():
+    ap = argparse.ArgumentParser(prog="python -m primitive_anything_addon", description="Abstract meshes into cubes, cylinders and spheres.")
+    sub = ap.add_subparsers(dest="command", required=True)
+    a = sub.add_parser("abstract", help="abstract mesh files (OBJ/PLY/STL/OFF/GLB) into primitives")
+    a.add_argument("inputs", nargs="+", help="mesh files or folders")
+    a.add_argument("-o", "--output", help="JSON file (one input) or output folder (several)")
+    a.add_argument("--glb", nargs="?", const=True, default=None, help="also write the primitives as GLB (path for one input)")
+    a.add_argument("--png", nargs="?", const=True, default=None, help="also write a picture: input beside result")
+    a.add_argument("--up", choices=("default", "x", "y", "z", "auto"), default="default")
+    a.add_argument("--points", type=int, default=4096, help="surface samples")
+    a.add_argument("--seed", type=int, default=0)
+    a.add_argument("--temperature", type=float, default=0.0)
+    a.add_argument("--top-k", type=int, default=0)
+    a.add_argument("--top-p", type=float, default=1.0)
+    a.add_argument("--max-primitives", type=int, default=64)
+    a.add_argument("--quality", choices=("fast", "best"), default="fast")
+    a.add_argument("--no-refine", action="store_true")
+    a.add_argument("--refine-strength", type=float, default=1.0)
+    a.add_argument("--no-symmetry", action="store_true")
+    a.add_argument("--no-snap", action="store_true")
+    a.add_argument("-j", "--jobs", type=int, default=0, help="parallel processes for several files (0 = CPU count)")
+    return ap
+
+
+def main(argv=None):
+    args = build_parser().parse_args(argv)
+    files = expand_inputs(args.inputs)
+    if not files:
+        print("error: no mesh files found", file=sys.stderr)
+        return 2
+    many = len(files) > 1 or any(os.path.isdir(i) for i in args.inputs)
+    if many:
+        if not args.output:
+            print("error: several inputs need -o OUTPUT_FOLDER", file=sys.stderr)
+            return 2
+        os.makedirs(args.output, exist_ok=True)
+        args.glb = True if args.glb is None else args.glb
+        args.png = False if args.png is None else args.png
+    elif args.glb is True or args.png is True:
+        stem = os.path.splitext(args.output or os.path.basename(files[0]))[0]
+        args.glb = stem + ".glb" if args.glb is True else args.glb
+        args.png = stem + ".png" if args.png is True else args.png
+    jobs = args.jobs or os.cpu_count() or 1
+    if many and jobs > 1:
+        with ProcessPoolExecutor(min(jobs, len(files))) as pool:
+            outcomes = list(pool.map(run_one, files, [args] * len(files), [many] * len(files)))
+    else:
+        outcomes = [run_one(f, args, many) for f in files]
+    for ok, line in outcomes:
+        print(line, file=sys.stdout if ok else sys.stderr)
+    return 0 if all(ok for ok, _ in outcomes) else 1
