@@ -26,7 +26,8 @@ if "BLENDER_USER_RESOURCES" not in os.environ:
     os.environ["BLENDER_USER_RESOURCES"] = tempfile.mkdtemp(prefix="pa_blender_user_")
 
 import bpy  # noqa: E402
-import bmesh  # noqa: E402
+
+from helpers.scenes import make_chair  # noqa: E402
 
 EXT_ID = "primitive_anything"
 MODULE = f"bl_ext.user_default.{EXT_ID}"
@@ -36,8 +37,8 @@ SOURCE_PROP = "primitive_anything_source"
 
 __all__ = [
     "MODULE", "KIND_PROP", "INDEX_PROP", "SOURCE_PROP", "addon_zip", "installed", "clean_scene",
-    "bundled_model", "tiny_model_dir", "tiny", "set_weights_dir", "core", "counts", "world_triangles", "make_chair", "make_mesh_object",
-    "run_abstract", "primitives_of", "snapshot", "ensure_enabled",
+    "bundled_model", "tiny_model_dir", "tiny", "set_weights_dir", "core", "counts", "world_triangles",
+    "make_chair", "make_mesh_object", "run_abstract", "primitives_of", "snapshot", "ensure_enabled",
 ]
 
 
@@ -69,17 +70,28 @@ def ensure_enabled():
     return sys.modules[MODULE]
 
 
+# Each test module imports these fixtures, which makes per-module copies of them: the work
+# itself is cached here so that the session builds, installs and exports only once.
+_ONCE = {}
+
+
+def _once(key, make):
+    if key not in _ONCE:
+        _ONCE[key] = make()
+    return _ONCE[key]
+
+
 @pytest.fixture(scope="session")
 def addon_zip(tmp_path_factory):
     import build_addon
 
-    return build_addon.build(tmp_path_factory.mktemp("dist"))
+    return _once("zip", lambda: build_addon.build(tmp_path_factory.mktemp("dist")))
 
 
 @pytest.fixture(scope="session")
 def installed(addon_zip):
     """The enabled extension's top-level module."""
-    _install(addon_zip)
+    _once("install", lambda: _install(addon_zip) or True)
     return ensure_enabled()
 
 
@@ -125,9 +137,13 @@ export_model(m, sys.argv[1], {"note": "random tiny model for tests"}, dtype=np.f
 
 @pytest.fixture(scope="session")
 def tiny_model_dir(tmp_path_factory):
-    out = tmp_path_factory.mktemp("tiny_model")
-    proc = subprocess.run([sys.executable, "-c", _TINY_MODEL, str(out), str(ROOT)],
-                          capture_output=True, text=True, timeout=300)
+    def export():
+        out = tmp_path_factory.mktemp("tiny_model")
+        proc = subprocess.run([sys.executable, "-c", _TINY_MODEL, str(out), str(ROOT)],
+                              capture_output=True, text=True, timeout=300)
+        return out, proc
+
+    out, proc = _once("tiny", export)
     if proc.returncode != 0:
         pytest.skip(f"could not export a tiny model (torch needed): {proc.stderr.strip()[-300:]}")
     return out
@@ -176,33 +192,6 @@ def make_mesh_object(name, vertices, faces, collection=None):
     mesh.update()
     obj = bpy.data.objects.new(name, mesh)
     (collection or bpy.context.scene.collection).objects.link(obj)
-    return obj
-
-
-def make_chair(name="Chair"):
-    """A chair of six boxes (seat, back, four legs) in one mesh, placed off the origin."""
-    from mathutils import Matrix
-
-    boxes = [  # centre, half-size
-        ((0.0, 0.0, 0.45), (0.25, 0.25, 0.03)),
-        ((0.0, 0.23, 0.75), (0.25, 0.02, 0.28)),
-        ((-0.22, -0.22, 0.21), (0.025, 0.025, 0.21)),
-        ((0.22, -0.22, 0.21), (0.025, 0.025, 0.21)),
-        ((-0.22, 0.22, 0.21), (0.025, 0.025, 0.21)),
-        ((0.22, 0.22, 0.21), (0.025, 0.025, 0.21)),
-    ]
-    bm = bmesh.new()
-    for centre, half in boxes:
-        M = Matrix.Translation(centre) @ Matrix.Diagonal((*(2 * h for h in half), 1.0))
-        bmesh.ops.create_cube(bm, size=1.0, matrix=M)
-    mesh = bpy.data.meshes.new(name)
-    bm.to_mesh(mesh)
-    bm.free()
-    obj = bpy.data.objects.new(name, mesh)
-    bpy.context.scene.collection.objects.link(obj)
-    obj.location = (2.0, -1.0, 0.5)
-    obj.rotation_euler = (0.0, 0.0, 0.6)
-    obj.scale = (1.5, 1.5, 1.5)
     return obj
 
 
