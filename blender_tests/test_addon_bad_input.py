@@ -60,7 +60,7 @@ def test_empty_text(tiny):
 
 def test_empty_mesh(tiny):
     obj = make_mesh_object("Empty Mesh", [], [])
-    assert_refused([obj], "'Empty Mesh' has no faces")
+    assert_refused([obj], "^Error: Empty Mesh: the object has no faces$")
 
 
 def test_single_triangle(tiny):
@@ -81,7 +81,7 @@ def test_nan_coordinates(tiny):
     co[5] = np.nan
     obj.data.vertices.foreach_set("co", co)
     obj.data.update()
-    assert_refused([obj], "NaN")
+    assert_refused([obj], "Suzanne: the mesh has NaN or infinite coordinates")
 
 
 def test_huge_coordinates(tiny):

@@ -120,6 +120,20 @@ def test_rerun_replaces_the_previous_result(tiny):
     assert len([c for c in bpy.data.collections if c.get(SOURCE_PROP) == "Suzanne"]) == 2
 
 
+def test_rerun_keeps_what_the_artist_added(tiny):
+    bpy.ops.mesh.primitive_monkey_add()
+    suzanne = bpy.context.active_object
+    run_abstract([suzanne], **FAST)
+    coll, _ = primitives_of("Suzanne")
+    lamp = bpy.data.objects.new("Lamp", bpy.data.lights.new("Lamp", "POINT"))
+    coll.objects.link(lamp)
+    run_abstract([suzanne], seed=4, **FAST)
+    assert bpy.data.objects.get("Lamp") is not None and lamp.users_collection[0].name == "Suzanne"
+    _, prims = primitives_of("Suzanne")  # the new result, tagged; the old collection is untagged
+    assert len(prims) == FAST["max_primitives"] and all(KIND_PROP in o for o in prims)
+    assert not [o for o in lamp.users_collection[0].objects if KIND_PROP in o]
+
+
 def test_several_objects_and_skipped_ones(tiny, capfd):
     bpy.ops.mesh.primitive_monkey_add(location=(3.0, 0.0, 0.0))
     suzanne = bpy.context.active_object

@@ -214,7 +214,8 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path, default=REPO / "docs" / "images")
     ap.add_argument("--weights", help="model folder instead of the bundled model")
-    ap.add_argument("--subjects", nargs="+", default=list(SUBJECTS), choices=list(SUBJECTS))
+    ap.add_argument("--subjects", nargs="*", default=list(SUBJECTS), choices=list(SUBJECTS),
+                    help="what to render (none: only the panel drawing)")
     ap.add_argument("--set", nargs="+", default=[], metavar="NAME=VALUE",
                     help="operator settings other than the defaults, e.g. seed=3 symmetry=False")
     args = ap.parse_args(argv)

@@ -15,7 +15,7 @@ MAX_COORDINATE = 1.0e8  # beyond this float32 editing breaks down (1e8 m: ~8 m s
 
 
 class GeometryError(ValueError):
-    """The object yields no usable geometry; the message is one line for the user."""
+    """The object yields no usable geometry; a one-line message to follow "<name>: "."""
 
 
 def has_geometry_type(obj):
@@ -40,32 +40,30 @@ def world_geometry(obj, depsgraph, seed=0, max_triangles=MAX_TRIANGLES):
     Raises GeometryError for objects without faces and for non-finite or huge coordinates.
     """
     if not has_geometry_type(obj):
-        raise GeometryError(f"{obj.name!r} is a {obj.type.lower()} object, which has no surface")
+        raise GeometryError(f"a {obj.type.lower()} object has no surface")
     evaluated = obj.evaluated_get(depsgraph)
     try:
         mesh = evaluated.to_mesh(preserve_all_data_layers=False, depsgraph=depsgraph)
     except RuntimeError as e:
-        raise GeometryError(f"{obj.name!r}: Blender could not make a mesh of it ({e})") from None
+        raise GeometryError(f"Blender could not make a mesh of it ({e})") from None
     try:
         if mesh is None:
-            raise GeometryError(f"{obj.name!r} has no geometry")
+            raise GeometryError("the object has no geometry")
         co, tris = _read_mesh(mesh)
     finally:
         evaluated.to_mesh_clear()
     if len(tris) == 0:
         hint = " (a curve or text needs Extrude or Bevel depth)" if obj.type in {"CURVE", "FONT"} else ""
-        raise GeometryError(f"{obj.name!r} has no faces{hint}")
+        raise GeometryError(f"the object has no faces{hint}")
     if len(tris) > max_triangles:
         keep = np.random.default_rng(seed).choice(len(tris), size=max_triangles, replace=False)
         tris = tris[np.sort(keep)]
     used, faces = np.unique(tris, return_inverse=True)
     local = co[used].astype(np.float64)  # only the vertices the kept triangles use
     if not np.isfinite(local).all():
-        raise GeometryError(f"{obj.name!r} has vertices with NaN or infinite coordinates")
+        raise GeometryError("the mesh has NaN or infinite coordinates")
     M = np.array(evaluated.matrix_world, dtype=np.float64)  # (4, 4)
     world = local @ M[:3, :3].T + M[:3, 3]
     if not np.isfinite(world).all() or np.abs(world).max() > MAX_COORDINATE:
-        raise GeometryError(
-            f"{obj.name!r} reaches coordinates beyond {MAX_COORDINATE:.0e}; scale it down or apply its transform"
-        )
+        raise GeometryError(f"coordinates reach beyond {MAX_COORDINATE:.0e}; scale the object down")
     return world, faces.reshape(-1, 3).astype(np.int64)

@@ -113,13 +113,20 @@ def result_collections(source_name):
 
 
 def remove_collection(coll):
-    """Delete a result collection with its objects and their meshes."""
-    for obj in list(coll.objects):
-        mesh = obj.data if obj.type == "MESH" else None
+    """Delete a result collection's primitives (and their meshes), then the collection.
+
+    Anything else the artist put in it survives: the collection is then kept, untagged.
+    """
+    for obj in [o for o in coll.objects if is_primitive(o)]:
+        mesh = obj.data
         bpy.data.objects.remove(obj)
-        if mesh is not None and mesh.users == 0:
+        if mesh.users == 0:
             bpy.data.meshes.remove(mesh)
-    bpy.data.collections.remove(coll)
+    if coll.objects or coll.children:
+        for key in (SOURCE_PROP, SETTINGS_PROP):
+            coll.pop(key, None)
+    else:
+        bpy.data.collections.remove(coll)
 
 
 def _parent_collection(scene, source):
@@ -184,7 +191,8 @@ def build_assembly(scene, assembly, name, source=None, parent=False, color_per_p
 
 def settle_names(coll, name):
     """Give a collection and its primitives their intended names once older ones are gone."""
-    coll.name = name
+    if bpy.data.collections.get(name) in (None, coll):
+        coll.name = name
     for obj in coll.objects:
         if KIND_PROP in obj:
             base = coll.get(SOURCE_PROP, name)

@@ -33,18 +33,21 @@ def compute(context, sources, settings):
     from ..core.pipeline import InputError, abstract_mesh
     from .mesh_input import world_geometry
 
+    folder = props.weights_directory(context)
     try:
-        model = load_model(props.weights_directory(context))
+        model = load_model(folder)
     except WeightsError as e:
-        raise UserError(f"The model could not be loaded: {e} (reinstall the extension)") from None
+        hint = f"check the Model Folder {folder}" if folder else "reinstall the extension"
+        raise UserError(f"The model could not be loaded: {e} ({hint})") from None
     depsgraph = context.evaluated_depsgraph_get()
     wm = context.window_manager
-    wm.progress_begin(0, len(sources))
+    wm.progress_begin(0, 2 * len(sources))  # two steps per object: read, abstract
     results = []
     try:
         for i, obj in enumerate(sources):
             try:
                 vertices, faces = world_geometry(obj, depsgraph, seed=settings.seed)
+                wm.progress_update(2 * i + 1)
                 result = abstract_mesh(vertices, faces, settings, model=model)
             except (GeometryError, InputError) as e:
                 raise UserError(f"{obj.name}: {e}") from None
@@ -53,7 +56,7 @@ def compute(context, sources, settings):
             if len(result.assembly) == 0:
                 raise UserError(f"{obj.name}: the model made no primitives")
             results.append(result)
-            wm.progress_update(i + 1)
+            wm.progress_update(2 * i + 2)
     finally:
         wm.progress_end()
     return results
