@@ -26,6 +26,8 @@ PACKAGE = ROOT / "primitive_anything_addon"
 MANIFEST = ROOT / "blender_manifest.toml"
 # Not needed inside Blender: caches, editor litter, tests and training leftovers.
 EXCLUDE = ("__pycache__", "*.pyc", "*.pyo", ".*", "*~", "tests", "*.blend1", "*.pt", "*.ckpt")
+# The command line tool (python -m primitive_anything_addon) needs trimesh; Blender never loads it.
+EXCLUDE_TOP = ("cli.py", "__main__.py")
 
 
 def find_blender_ext():
@@ -43,6 +45,8 @@ def find_blender_ext():
 def stage(dest: Path):
     """Copy the extension's files into dest; returns the list of staged relative paths."""
     shutil.copytree(PACKAGE, dest, ignore=shutil.ignore_patterns(*EXCLUDE), dirs_exist_ok=True)
+    for name in EXCLUDE_TOP:
+        (dest / name).unlink(missing_ok=True)
     shutil.copy2(MANIFEST, dest / MANIFEST.name)
     return sorted(str(p.relative_to(dest)) for p in dest.rglob("*") if p.is_file())
 

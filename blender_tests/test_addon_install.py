@@ -18,6 +18,7 @@ def test_zip_holds_the_package_and_nothing_else(addon_zip):
     assert "blender/operators.py" in names and "core/primitives.py" in names
     assert not [n for n in names if "__pycache__" in n or n.endswith(".pyc")]
     assert not [n for n in names if n.startswith(("tests/", "training/", "blender_tests/"))]
+    assert "cli.py" not in names and "__main__.py" not in names  # the trimesh CLI, not for Blender
 
 
 def test_zip_bundles_the_weights_when_present(addon_zip):
