@@ -1,0 +1,268 @@
+"""A deterministic two-sided score of an assembly against a point cloud, with correspondences.
+
+The score is the Chamfer distance of §2 of the design notes (unsquared, both directions
+summed) with two changes that make it usable inside an optimizer:
+
+* input -> union: the exact distance from each input point to the union's surface,
+  min over primitives of the signed distance (exact outside the union; inside it is the
+  depth in the deepest primitive, a lower bound that is exact unless that exit is buried);
+* union -> input: a fixed quadrature on each primitive's canonical surface (the same
+  canonical points every call, weighted by their world area), kept where the point is on
+  the outer surface of the union (nudged along its normal it is in no other primitive,
+  as in ``sampling.covered``), each taking the distance to its nearest input point.
+
+Because the quadrature points are fixed, comparing two nearby assemblies does not suffer
+from resampling noise: a step is accepted only if it really lowers the score.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .distance import closest, signed_distance
+from .primitives import CUBOID, CYLINDER, ELLIPSOID, Assembly
+from .sampling import CONTACT_EPS
+
+SAMPLE_BUDGET = 3000  # quadrature points over the whole assembly
+MIN_PER_PRIMITIVE, MAX_PER_PRIMITIVE = 48, 192
+_NN_CHUNK = 1024  # rows per brute-force nearest-neighbour block
+
+
+def nearest(a, b):
+    """Nearest point of ``b`` for each point of ``a``.  (k, 3), (m, 3) -> index (k,), distance (k,)."""
+    a = np.asarray(a, dtype=np.float64)
+    b = np.asarray(b, dtype=np.float64)
+    bb = (b * b).sum(1)
+    idx = np.empty(len(a), dtype=np.int64)
+    for i in range(0, len(a), _NN_CHUNK):
+        blk = a[i : i + _NN_CHUNK]
+        d2 = bb[None, :] - 2.0 * blk @ b.T  # |a|^2 is constant per row
+        idx[i : i + _NN_CHUNK] = np.argmin(d2, axis=1)
+    dist = np.linalg.norm(a - b[idx], axis=1)
+    return idx, dist
+
+
+# ----------------------------------------------------------------------------- quadrature
+def _fibonacci_sphere(k, rng):
+    i = np.arange(k) + rng.random()
+    z = 1.0 - 2.0 * i / k
+    phi = i * np.pi * (3.0 - np.sqrt(5.0))
+    r = np.sqrt(np.maximum(0.0, 1.0 - z * z))
+    return np.stack([r * np.cos(phi), r * np.sin(phi), z], 1)
+
+
+def _stratified_square(k, rng):
+    """k points in [-1, 1]^2, one per cell of a near-square grid, jittered."""
+    g = int(np.ceil(np.sqrt(k)))
+    cells = np.stack(np.meshgrid(np.arange(g), np.arange(g), indexing="ij"), -1).reshape(-1, 2)
+    cells = cells[rng.permutation(len(cells))[:k]]
+    return (cells + rng.random((k, 2))) / g * 2.0 - 1.0
+
+
+def _box_pattern(per, rng):
+    f = max(4, int(round(per / 6)))
+    q, nc = [], []
+    for axis in range(3):
+        for side in (-1.0, 1.0):
+            uv = _stratified_square(f, rng)
+            p = np.insert(uv, axis, side, axis=1)
+            q.append(p), nc.append(np.tile(np.eye(3)[axis] * side, (f, 1)))
+    return np.concatenate(q), np.concatenate(nc)
+
+
+def _cylinder_pattern(per, rng):
+    lateral, cap = max(16, int(round(per * 0.6))), max(8, int(round(per * 0.2)))
+    uv = _stratified_square(lateral, rng)
+    th = (uv[:, 0] + 1.0) * np.pi
+    side = np.stack([np.cos(th), np.sin(th), uv[:, 1]], 1)
+    side_n = np.stack([np.cos(th), np.sin(th), 0 * th], 1)
+    caps, caps_n = [], []
+    for z in (-1.0, 1.0):
+        d = _stratified_square(cap, rng)
+        r, a = np.sqrt((d[:, 0] + 1) / 2), (d[:, 1] + 1) * np.pi  # area-uniform on the disc
+        caps.append(np.stack([r * np.cos(a), r * np.sin(a), np.full(cap, z)], 1))
+        caps_n.append(np.tile([0.0, 0.0, z], (cap, 1)))
+    return np.concatenate([side] + caps), np.concatenate([side_n] + caps_n)
+
+
+def _ellipsoid_pattern(per, rng):
+    q = _fibonacci_sphere(max(24, per), rng)
+    return q, q.copy()
+
+
+_PATTERNS = {CUBOID: _box_pattern, CYLINDER: _cylinder_pattern, ELLIPSOID: _ellipsoid_pattern}
+
+
+def area_weights(kinds, scale, q, nc):
+    """World area carried by each quadrature point (before dividing by the pattern size)."""
+    sx, sy, sz = scale[:, 0], scale[:, 1], scale[:, 2]
+    prod = sx * sy * sz
+    axis = np.argmax(np.abs(nc), axis=1)
+    box = 4.0 * prod / np.take_along_axis(scale, axis[:, None], 1)[:, 0]
+    cap = np.abs(nc[:, 2]) > 0.5
+    cyl = np.where(cap, np.pi * sx * sy, 4.0 * np.pi * sz * np.hypot(sx * q[:, 1], sy * q[:, 0]))
+    ell = 4.0 * np.pi * prod * np.linalg.norm(q / scale, axis=1)
+    return np.where(kinds == CUBOID, box, np.where(kinds == CYLINDER, cyl, ell))
+
+
+@dataclass
+class Layout:
+    """Which canonical quadrature point belongs to which primitive (depends on kinds only).
+
+    owner (K,) int;  q (K, 3) canonical points;  nc (K, 3) canonical normals;
+    count (K,) points in the owner's pattern (the area weight divides by it)
+    """
+
+    owner: np.ndarray
+    q: np.ndarray
+    nc: np.ndarray
+    count: np.ndarray
+
+    @staticmethod
+    def of(kinds, seed=0, budget=SAMPLE_BUDGET):
+        kinds = np.asarray(kinds)
+        per = int(np.clip(budget // max(1, len(kinds)), MIN_PER_PRIMITIVE, MAX_PER_PRIMITIVE))
+        rng = np.random.default_rng(seed)
+        patterns = {k: fn(per, rng) for k, fn in _PATTERNS.items()}
+        owner, q, nc, count = [], [], [], []
+        for i, k in enumerate(kinds):
+            pq, pn = patterns[int(k)]
+            owner.append(np.full(len(pq), i)), q.append(pq), nc.append(pn), count.append(np.full(len(pq), len(pq)))
+        if not owner:
+            z = np.zeros((0, 3))
+            return Layout(np.zeros(0, dtype=np.int64), z, z, np.zeros(0))
+        return Layout(np.concatenate(owner), np.concatenate(q), np.concatenate(nc), np.concatenate(count))
+
+    def without(self, i):
+        """The layout after removing primitive i (owners above i shift down)."""
+        keep = self.owner != i
+        owner = self.owner[keep]
+        return Layout(owner - (owner > i), self.q[keep], self.nc[keep], self.count[keep])
+
+
+# ----------------------------------------------------------------------------- evaluation
+@dataclass
+class Evaluation:
+    """Score and everything a Gauss-Newton step or a pruning test needs.
+
+    score : float, input->union + union->input
+    x, normal : (K, 3) world quadrature points and unit normals
+    weight : (K,) world area per point;  cover : (K, n) bool, nudged point inside primitive j
+    (owner excluded);  outer : (K,) bool;  nn, nn_dist : (K,) nearest input point
+    sd : (m, n) signed distances of the input to each primitive (see ``signed_distance``'s
+    ``exact``);  own : (m,) argmin
+    owner : (K,) the primitive each quadrature point lies on
+    """
+
+    score: float
+    forward: float
+    backward: float
+    x: np.ndarray
+    normal: np.ndarray
+    weight: np.ndarray
+    cover: np.ndarray
+    outer: np.ndarray
+    nn: np.ndarray
+    nn_dist: np.ndarray
+    sd: np.ndarray
+    own: np.ndarray
+    owner: np.ndarray
+
+
+def evaluate(assembly: Assembly, layout: Layout, points, all_samples=False) -> Evaluation:
+    """Score ``assembly`` against ``points`` (m, 3).
+
+    With ``all_samples`` the nearest input point is found for buried quadrature points
+    too, and every signed distance is exact (pruning needs both: removing a primitive
+    uncovers what it buried and hands its points to the second-nearest primitive).
+    """
+    o = layout.owner
+    R = assembly.rotations()[o]  # (K, 3, 3)
+    s = assembly.scale[o]
+    x = assembly.translation[o] + np.einsum("kij,kj->ki", R, layout.q * s)
+    normal = np.einsum("kij,kj->ki", R, layout.nc / s)
+    normal /= np.maximum(np.linalg.norm(normal, axis=1, keepdims=True), 1e-12)
+    weight = area_weights(assembly.kinds[o], s, layout.q, layout.nc) / layout.count
+
+    cover = assembly.contains(x + CONTACT_EPS * normal)  # (K, n)
+    cover[np.arange(len(o)), o] = False
+    outer = ~cover.any(1)
+
+    nn = np.zeros(len(o), dtype=np.int64)
+    nn_dist = np.zeros(len(o))
+    rows = np.arange(len(o)) if all_samples else np.flatnonzero(outer)
+    if len(rows):
+        nn[rows], nn_dist[rows] = nearest(x[rows], points)
+
+    sd = signed_distance(assembly, points, exact=all_samples)  # (m, n)
+    own = np.argmin(sd, axis=1)
+    forward = float(np.abs(sd[np.arange(len(sd)), own]).mean())
+    w = weight[outer]
+    backward = float((w * nn_dist[outer]).sum() / w.sum()) if w.sum() > 0 else 0.0
+    return Evaluation(forward + backward, forward, backward, x, normal, weight, cover, outer, nn, nn_dist, sd, own, o)
+
+
+def score(assembly: Assembly, points, seed=0) -> float:
+    """Two-sided score of ``assembly`` against ``points`` (lower is better)."""
+    if len(assembly) == 0:
+        return float("inf")
+    return evaluate(assembly, Layout.of(assembly.kinds, seed), np.asarray(points, dtype=np.float64)).score
+
+
+def removal_scores(ev: Evaluation):
+    """Score after removing each primitive alone, from one evaluation.  -> (n,) float.
+
+    Needs ``evaluate(..., all_samples=True)``.  Input side: the best other primitive takes
+    over (best and second-best signed distance per point).  Union side: the removed
+    primitive's outer points go; points it alone covered come out.
+    """
+    m, n = ev.sd.shape
+    if n < 2:
+        return np.full(n, np.inf)
+    part = np.partition(ev.sd, 1, axis=1)
+    first, second = np.abs(part[:, 0]), np.abs(part[:, 1])
+    forward = ev.forward + np.bincount(ev.own, weights=second - first, minlength=n) / m
+
+    wd = ev.weight * ev.nn_dist
+    outer = ev.outer
+    num = (wd * outer).sum() - np.bincount(ev.owner, weights=wd * outer, minlength=n)
+    den = (ev.weight * outer).sum() - np.bincount(ev.owner, weights=ev.weight * outer, minlength=n)
+    single = ev.cover.sum(1) == 1
+    num = num + (ev.cover[single] * wd[single, None]).sum(0)
+    den = den + (ev.cover[single] * ev.weight[single, None]).sum(0)
+    backward = np.where(den > 0, num / np.maximum(den, 1e-300), np.inf)
+    return forward + backward
+
+
+def closest_on_owner(assembly: Assembly, points, own):
+    """For each input point, the closest point on its owning primitive.
+
+    returns sdf (m,);  v (m, 3) closest point relative to the owner's centre (world axes);
+    normal (m, 3) world;  c, nl (m, 3) closest point and normal in the owner's local frame
+    """
+    R = assembly.rotations()[own]
+    u = np.einsum("mji,mj->mi", R, points - assembly.translation[own])
+    sdf, c, nl = closest(assembly.kinds[own], assembly.scale[own], u)
+    return sdf, np.einsum("mij,mj->mi", R, c), np.einsum("mij,mj->mi", R, nl), c, nl
+
+
+def drop(ev: Evaluation, layout: Layout, i) -> tuple[Evaluation, Layout]:
+    """The evaluation and layout after removing primitive i, updated without recomputing.
+
+    Nothing about the other primitives changes, so only rows and columns go away; the
+    union side's outer set is re-derived from the remaining coverage.
+    """
+    keep = layout.owner != i
+    cols = np.delete(np.arange(ev.sd.shape[1]), i)
+    cover = ev.cover[keep][:, cols]
+    outer = ~cover.any(1)
+    sd = ev.sd[:, cols]
+    own = np.argmin(sd, axis=1)
+    forward = float(np.abs(sd[np.arange(len(sd)), own]).mean())
+    w, d = ev.weight[keep], ev.nn_dist[keep]
+    backward = float((w * d)[outer].sum() / w[outer].sum()) if w[outer].sum() > 0 else 0.0
+    layout = layout.without(i)
+    out = Evaluation(forward + backward, forward, backward, ev.x[keep], ev.normal[keep], w, cover, outer,
+                     ev.nn[keep], d, sd, own, layout.owner)
+    return out, layout

@@ -1,0 +1,281 @@
+"""Refinement after decoding: fit every primitive's continuous parameters to the input.
+
+The decoder's answer is quantized (2-degree, 1/64-unit bins) and sometimes slightly off;
+a few Levenberg-Marquardt steps on the two-sided score of ``fit`` remove most of that:
+
+    from primitive_anything_addon.core.refine import refine
+    better = refine(assembly, points, normals)     # model frame, NumPy only
+
+Each step, per primitive, solves a 9x9 system for (translation, a small rotation about the
+primitive's own centre, log-scale) from two kinds of correspondences:
+
+* input -> union: each input point, its owning primitive (smallest signed distance) and
+  the closest point on that primitive's surface: residual = signed distance, moving the
+  closest point (its canonical coordinates held) along the surface normal;
+* union -> input: each quadrature point on the union's *outer* surface and its nearest
+  input point: point-to-plane on the input normal plus a little point-to-point.
+
+Residuals are reweighted by 1 / |distance| (IRLS for the unsquared Chamfer distance) and
+each side is normalized like a mean, so both directions count as in the score.  A step is
+kept only if the deterministic score falls; otherwise the damping grows and the step is
+retried, so the score never gets worse.  Rotations are updated as small axis-angle turns
+composed on the left (no gimbal lock while optimizing) and written back as Blender 'XYZ'
+Euler angles; the result is canonicalized.
+
+Then, optionally: pruning drops primitives whose removal costs less than ``tolerance``
+(buried ones, duplicates), and merging replaces two aligned, overlapping or abutting
+primitives of one kind by their common bounding primitive when that costs less than
+``tolerance`` too (both draw on one budget), followed by a short polish.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .canonical import SYMMETRY_GROUPS, canonicalize
+from .distance import support, volumes
+from .fit import Layout, closest_on_owner, drop, evaluate, removal_scores
+from .primitives import Assembly, matrix_to_euler
+
+ITERATIONS = 10  # Levenberg-Marquardt steps at strength 1
+POLISH_ITERATIONS = 3  # after pruning or merging changed the assembly
+RETRIES = 3  # damping increases per step before giving up
+L1_FLOOR = 0.01  # IRLS: residuals below this length count quadratically
+POINT_WEIGHT = 0.3  # share of point-to-point in the union -> input residual (with normals)
+TOLERANCE = 5e-4  # score increase allowed for pruning + merging together, at strength 1
+MAX_TURN = 0.3  # rad per step
+MAX_LOG_SCALE = 0.3  # per step, i.e. a factor 1.35
+MAX_SHIFT = 0.3  # per step, relative to the primitive's largest half-extent (+ MIN_SHIFT)
+MIN_SHIFT = 0.02
+SCALE_RANGE = (1e-3, 2.0)  # half-extents stay within this in the model frame
+MAX_POINTS = 4096  # larger inputs are subsampled (with ``seed``)
+MERGE_TURN = np.radians(10.0)  # primitives aligned within this may merge
+MERGE_VOLUME = 1.15  # merged volume at most this times the two volumes' sum
+MERGE_GAP = 0.02  # abutting means: extents along each axis overlap or are this close
+MERGE_CANDIDATES = 6  # tried per round, least wasteful first
+CONVERGED = 1e-4  # stop when a step gains less than this fraction of the score
+_DAMPING = (1e-3, 1e-5, 1e4)  # start, floor, ceiling
+
+
+def refine(assembly: Assembly, points, normals=None, strength=1.0, seed=0, prune=True, merge=True,
+           *, tolerance=TOLERANCE) -> Assembly:
+    """Fit an assembly to input surface points; returns a new, canonical Assembly.
+
+    assembly : Assembly in the model frame
+    points : (m, 3) float, samples of the input's outer surface (model frame)
+    normals : (m, 3) float or None, their unit normals (sign does not matter)
+    strength : float >= 0; scales the number of steps and the pruning budget (0: no change)
+    seed : int, the quadrature pattern and the subsampling of large inputs
+    prune, merge : bool, allow dropping useless primitives and merging near-duplicates
+    tolerance : float, total score increase allowed for pruning and merging at strength 1
+    """
+    points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    if len(assembly) == 0 or len(points) == 0 or strength <= 0:
+        return canonicalize(assembly)
+    rng = np.random.default_rng(seed)
+    if len(points) > MAX_POINTS:
+        pick = rng.choice(len(points), MAX_POINTS, replace=False)
+        points = points[pick]
+        normals = None if normals is None else np.asarray(normals)[pick]
+    normals = _unit(normals) if normals is not None else None
+
+    a = assembly.copy()
+    a.scale = np.clip(a.scale, *SCALE_RANGE)
+    a, score = optimize(a, points, normals, int(np.ceil(ITERATIONS * strength)), seed)
+    budget = score + tolerance * strength
+    changed = False
+    if prune and len(a) > 1:
+        a, removed = prune_primitives(a, points, budget, seed)
+        changed |= removed > 0
+    if merge and len(a) > 1:
+        a, merged = merge_primitives(a, points, budget, seed)
+        changed |= merged > 0
+    if changed:
+        a, _ = optimize(a, points, normals, int(np.ceil(POLISH_ITERATIONS * strength)), seed)
+    return canonicalize(a)
+
+
+# ----------------------------------------------------------------------------- optimizer
+def optimize(a: Assembly, points, normals, iterations, seed=0):
+    """Levenberg-Marquardt on the deterministic score.  -> (assembly, score)."""
+    layout = Layout.of(a.kinds, seed)
+    ev = evaluate(a, layout, points)
+    lam = _DAMPING[0]
+    for _ in range(iterations):
+        H, g = normal_equations(a, ev, points, normals)
+        for _ in range(RETRIES):
+            cand = apply_step(a, solve_step(a, H, g, lam))
+            cev = evaluate(cand, layout, points)
+            if cev.score < ev.score:
+                break
+            lam = min(lam * 8.0, _DAMPING[2])
+        else:
+            break  # no damping helped: at a (local) optimum of the score
+        gain = ev.score - cev.score
+        a, ev, lam = cand, cev, max(lam * 0.3, _DAMPING[1])
+        if gain < CONVERGED * ev.score:
+            break
+    return a, ev.score
+
+
+def normal_equations(a: Assembly, ev, points, normals):
+    """Per-primitive Gauss-Newton system.  -> H (n, 9, 9), g (n, 9).
+
+    Parameters per primitive: translation (3), left rotation increment (3), log-scale (3).
+    """
+    n, m = len(a), len(points)
+    # input -> union: r = sdf = nrm . (p - c(theta)), c = t + R diag(s) q with q held.
+    sdf, v, nrm, c, nl = closest_on_owner(a, points, ev.own)
+    J = -np.concatenate([nrm, np.cross(v, nrm), nl * c], axis=1)  # (m, 9)
+    w = 1.0 / (m * np.maximum(np.abs(sdf), L1_FLOOR))
+    H = _group_sum(w[:, None, None] * J[:, :, None] * J[:, None, :], ev.own, n)
+    g = _group_sum((w * sdf)[:, None] * J, ev.own, n)
+
+    # union -> input, on the outer quadrature points only.
+    k = np.flatnonzero(ev.outer)
+    if len(k) == 0:
+        return H, g
+    o = ev.owner[k]
+    R = a.rotations()[o]
+    x = ev.x[k]
+    vk = x - a.translation[o]
+    sq = np.einsum("kji,kj->ki", R, vk)  # = diag(s) q, the local position
+    e = x - points[ev.nn[k]]
+    area = ev.weight[k]
+    wk = area / area.sum() / np.maximum(np.linalg.norm(e, axis=1), L1_FLOOR)
+    Jpp = np.concatenate([np.broadcast_to(np.eye(3), (len(k), 3, 3)), -_skew(vk), R * sq[:, None, :]], axis=2)
+    beta2 = 1.0 if normals is None else POINT_WEIGHT ** 2
+    Hk = beta2 * np.einsum("kai,kaj->kij", Jpp, Jpp)
+    gk = beta2 * np.einsum("kai,ka->ki", Jpp, e)
+    if normals is not None:
+        N = normals[ev.nn[k]]
+        Jpl = np.einsum("ka,kai->ki", N, Jpp)  # = [N, v x N, (R^T N) * s q]
+        rpl = (N * e).sum(1)
+        Hk = Hk + Jpl[:, :, None] * Jpl[:, None, :]
+        gk = gk + rpl[:, None] * Jpl
+    H += _group_sum(wk[:, None, None] * Hk, o, n)
+    g += _group_sum(wk[:, None] * gk, o, n)
+    return H, g
+
+
+def solve_step(a: Assembly, H, g, lam):
+    """Damped solve per primitive, each step clipped to a trust region.  -> (n, 9)."""
+    diag = np.diagonal(H, axis1=1, axis2=2)
+    ridge = 1e-6 * diag.mean(1, keepdims=True) + 1e-12
+    A = H + lam * (np.eye(9)[None] * (diag + ridge)[:, :, None]) + 1e-12 * np.eye(9)[None]
+    delta = -np.linalg.solve(A, g[..., None])[..., 0]
+    limit_t = MAX_SHIFT * a.scale.max(1) + MIN_SHIFT
+    ratio = np.maximum.reduce([
+        np.linalg.norm(delta[:, :3], axis=1) / limit_t,
+        np.linalg.norm(delta[:, 3:6], axis=1) / MAX_TURN,
+        np.abs(delta[:, 6:]).max(1) / MAX_LOG_SCALE,
+    ])
+    return delta / np.maximum(ratio, 1.0)[:, None]
+
+
+def apply_step(a: Assembly, delta):
+    """t += dt;  R = exp([dw]x) R;  s *= exp(dlog s)."""
+    R = rodrigues(delta[:, 3:6]) @ a.rotations()
+    s = np.clip(a.scale * np.exp(delta[:, 6:]), *SCALE_RANGE)
+    return Assembly(a.kinds.copy(), a.translation + delta[:, :3], matrix_to_euler(R), s)
+
+
+def rodrigues(w):
+    """(n, 3) axis-angle vectors -> (n, 3, 3) rotation matrices."""
+    theta = np.linalg.norm(w, axis=1)
+    K = _skew(w / np.maximum(theta, 1e-300)[:, None])
+    st, ct = np.sin(theta)[:, None, None], (1.0 - np.cos(theta))[:, None, None]
+    return np.eye(3)[None] + st * K + ct * (K @ K)
+
+
+def _skew(v):
+    z = np.zeros(len(v))
+    return np.stack([
+        np.stack([z, -v[:, 2], v[:, 1]], 1),
+        np.stack([v[:, 2], z, -v[:, 0]], 1),
+        np.stack([-v[:, 1], v[:, 0], z], 1),
+    ], 1)
+
+
+def _group_sum(values, owner, n):
+    """Sum rows of ``values`` (k, ...) by ``owner`` (k,) into (n, ...)."""
+    flat = values.reshape(len(values), -1)
+    width = flat.shape[1]
+    idx = (owner[:, None] * width + np.arange(width)[None]).reshape(-1)
+    out = np.bincount(idx, weights=flat.reshape(-1), minlength=n * width)
+    return out.reshape((n,) + values.shape[1:])
+
+
+def _unit(v):
+    v = np.asarray(v, dtype=np.float64).reshape(-1, 3)
+    return v / np.maximum(np.linalg.norm(v, axis=1, keepdims=True), 1e-12)
+
+
+# ----------------------------------------------------------------------------- prune / merge
+def prune_primitives(a: Assembly, points, budget, seed=0):
+    """Greedily drop the primitive whose removal costs least while the score stays <= budget.
+
+    -> (assembly, number removed)
+    """
+    layout = Layout.of(a.kinds, seed)
+    ev = evaluate(a, layout, points, all_samples=True)
+    keep = np.arange(len(a))
+    while len(keep) > 1:
+        after = removal_scores(ev)
+        i = int(np.argmin(after))
+        if not after[i] <= budget:
+            break
+        ev, layout = drop(ev, layout, i)
+        keep = np.delete(keep, i)
+    return a.subset(keep), len(a) - len(keep)
+
+
+def merge_candidates(a: Assembly):
+    """Pairs of one kind, aligned up to symmetry, whose common bounding primitive wastes little.
+
+    -> list of (waste ratio, i, j, merged single-primitive Assembly), least waste first
+    """
+    out = []
+    R = a.rotations()
+    vol = volumes(a)
+    for i in range(len(a)):
+        G = SYMMETRY_GROUPS[int(a.kinds[i])]
+        for j in range(i + 1, len(a)):
+            if a.kinds[j] != a.kinds[i]:
+                continue
+            # Best alignment of j's frame with i's over j's symmetries: largest trace.
+            tr = np.einsum("ab,kbc,ac->k", R[i].T @ R[j], G, np.eye(3))
+            if np.arccos(np.clip((tr.max() - 1.0) / 2.0, -1.0, 1.0)) > MERGE_TURN:
+                continue
+            axes = R[i].T  # rows: i's local axes in world coordinates
+            ci, cj = axes @ a.translation[i], axes @ a.translation[j]
+            hi = a.scale[i]
+            hj = support(a.subset([j] * 3), axes)
+            lo, up = np.minimum(ci - hi, cj - hj), np.maximum(ci + hi, cj + hj)
+            if np.any(np.abs(ci - cj) > hi + hj + MERGE_GAP):
+                continue
+            merged = Assembly([a.kinds[i]], [axes.T @ ((lo + up) / 2)], [a.rotation[i]], [(up - lo) / 2])
+            ratio = float(volumes(merged)[0] / (vol[i] + vol[j]))
+            if ratio <= MERGE_VOLUME:
+                out.append((ratio, i, j, merged))
+    out.sort(key=lambda c: c[0])
+    return out
+
+
+def merge_primitives(a: Assembly, points, budget, seed=0, rounds=5):
+    """Replace pairs by their bounding primitive while the score stays <= budget.
+
+    -> (assembly, number of merges)
+    """
+    merges = 0
+    for _ in range(rounds):
+        best = None
+        for _, i, j, merged in merge_candidates(a)[:MERGE_CANDIDATES]:
+            rest = np.delete(np.arange(len(a)), [i, j])
+            cand = Assembly.concatenate([a.subset(rest), merged])
+            sc = evaluate(cand, Layout.of(cand.kinds, seed), points).score
+            if sc <= budget and (best is None or sc < best[0]):
+                best = (sc, cand)
+        if best is None:
+            break
+        a, merges = best[1], merges + 1
+    return a, merges

@@ -1,0 +1,141 @@
+"""Contact snapping: parts that nearly touch end up touching, without growing into each other.
+
+The paper names "gaps between adjacent primitives" as a limitation of discretized output:
+a leg stops 0.01 below the seat.  For every primitive A and every flat face of a larger
+primitive B (cuboid faces, cylinder caps), if A lies beyond that face's plane by a gap
+0 < g <= tolerance and A's extent overlaps the face sideways, A's side facing B is
+extended onto the plane: along the local axis of A that is most parallel to the face
+normal (within ``angle``) that half-extent grows and the centre shifts, so the far side of
+A stays where it was.  A part with no such axis is moved instead.  A snap is skipped if
+the region it sweeps is inside a third primitive, so nothing grows into anything.
+
+Larger primitives are settled first, so a part never snaps to something that moves later.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .distance import support, volumes
+from .primitives import CUBOID, CYLINDER, Assembly
+
+TOLERANCE = 0.02  # model frame (longest side 1.6): largest gap that is closed
+ANGLE = np.radians(10.0)  # A's axis must be this parallel to B's face normal to extend
+TOUCHING = 1e-9  # gaps below this already touch
+_SWEEP = 5  # swept-region check: a grid of this many points a side, at 3 depths
+
+
+def flat_faces(a: Assembly, i):
+    """Outward unit normals and plane offsets of primitive i's flat faces.  -> (f, 3), (f,)"""
+    R = a.rotations()[i]
+    axes = range(3) if a.kinds[i] == CUBOID else (2,) if a.kinds[i] == CYLINDER else ()
+    normals, offsets = [], []
+    for k in axes:
+        for side in (-1.0, 1.0):
+            m = side * R[:, k]
+            normals.append(m)
+            offsets.append(m @ a.translation[i] + a.scale[i, k])
+    return np.reshape(normals, (-1, 3)), np.asarray(offsets, dtype=np.float64)
+
+
+def _overlaps_face(a: Assembly, i, j, m):
+    """Does primitive i's shadow on the plane of j's face (normal m) overlap that face?"""
+    R = a.rotations()[j]
+    rel = a.translation[i] - a.translation[j]
+    for k in range(3):
+        axis = R[:, k]
+        if abs(axis @ m) > 0.5:
+            continue  # the face's own normal axis
+        reach = a.scale[j, k] + float(support(a.subset([i]), axis)[0])
+        if abs(rel @ axis) >= reach - 1e-9:
+            return False
+    return True
+
+
+def _gap(a: Assembly, i, m, offset):
+    """Distance from the plane m . x = offset to primitive i, positive when i is beyond it."""
+    return float(a.translation[i] @ m - support(a.subset([i]), m)[0] - offset)
+
+
+def _extend(a: Assembly, i, k, direction, amount):
+    """Grow primitive i's half-extent k by amount / 2 on the side ``direction`` (+-1)."""
+    a.scale[i, k] += 0.5 * amount
+    a.translation[i] += direction * 0.5 * amount * a.rotations()[i][:, k]
+
+
+def _grid(count=_SWEEP, inset=0.999):
+    g = np.linspace(-inset, inset, count)
+    return np.stack(np.meshgrid(g, g, indexing="ij"), -1).reshape(-1, 2)
+
+
+def _inside_others(a: Assembly, points, skip):
+    """(others,) bool: which primitives not in ``skip`` strictly contain any of the points."""
+    others = np.array([o for o in range(len(a)) if o not in skip], dtype=np.int64)
+    if len(others) == 0 or len(points) == 0:
+        return np.zeros(0, dtype=bool)
+    return a.subset(others).contains(points, margin=-1e-6).any(0)
+
+
+def _slab_is_free(before: Assembly, i, j, k, direction, amount):
+    """Is the slab that extending i's side (k, direction) by ``amount`` sweeps empty of
+    every primitive other than i and j?"""
+    uv = _grid() * np.delete(before.scale[i], k)
+    depth = before.scale[i, k] + amount * np.array([0.25, 0.5, 0.75])
+    q = np.zeros((len(depth), len(uv), 3))
+    q[..., [c for c in range(3) if c != k]] = uv[None]
+    q[..., k] = direction * depth[:, None]
+    pts = before.translation[i] + q.reshape(-1, 3) @ before.rotations()[i].T
+    return not _inside_others(before, pts, (i, j)).any()
+
+
+def _move_is_free(before: Assembly, after: Assembly, i, j):
+    """Does moving i make it overlap a primitive (other than j) that it did not overlap?"""
+    g = np.linspace(-0.999, 0.999, _SWEEP)
+    cube = np.stack(np.meshgrid(g, g, g, indexing="ij"), -1).reshape(-1, 3)
+    inner = [x.translation[i] + (cube * x.scale[i]) @ x.rotations()[i].T for x in (before, after)]
+    return not np.any(_inside_others(after, inner[1], (i, j)) & ~_inside_others(before, inner[0], (i, j)))
+
+
+def snap_contacts(assembly: Assembly, tolerance=TOLERANCE, angle=ANGLE) -> Assembly:
+    """Close gaps of at most ``tolerance`` between primitives and the flat faces of larger ones.
+
+    assembly : Assembly (any frame; ``tolerance`` is in its units)
+    returns a new Assembly with the same primitives, some extended or moved to touch
+    """
+    a = assembly.copy()
+    order = np.argsort(-volumes(a), kind="stable")
+    cos_limit = np.cos(angle)
+    for rank, i in enumerate(order[1:], start=1):
+        # Closest snap per moving side of i: key (axis k, direction) -> (gap, m, offset, j)
+        best = {}
+        radius = np.linalg.norm(a.scale, axis=1)  # bounding spheres of every kind
+        near = np.linalg.norm(a.translation - a.translation[i], axis=1) <= radius + radius[i] + tolerance
+        for j in order[:rank]:
+            if not near[j]:
+                continue
+            normals, offsets = flat_faces(a, j)
+            for m, off in zip(normals, offsets):
+                g = _gap(a, i, m, off)
+                if not TOUCHING < g <= tolerance or not _overlaps_face(a, i, j, m):
+                    continue
+                cos = a.rotations()[i].T @ m  # i's axes . face normal
+                k = int(np.argmax(np.abs(cos)))
+                key = (k, -np.sign(cos[k])) if abs(cos[k]) >= cos_limit else ("move",)
+                if key not in best or g < best[key][0]:
+                    best[key] = (g, m, off, int(j))
+        moved = [key for key in best if key[0] != "move"] or [key for key in best]
+        for key in moved:
+            g, m, off, j = best[key]
+            before = a.copy()
+            if key[0] == "move":
+                a.translation[i] -= g * m
+                if not _move_is_free(before, a, i, j):
+                    a = before
+                continue
+            k, direction = key
+            for _ in range(3):  # exact in one step for flat sides; curved ones converge
+                cos = abs(float(a.rotations()[i][:, k] @ m))
+                _extend(a, i, k, direction, _gap(a, i, m, off) / cos)
+            if not _slab_is_free(before, i, j, k, direction, 2.0 * (a.scale[i, k] - before.scale[i, k])):
+                a = before
+    return a
+
