@@ -9,7 +9,6 @@ import math
 import time
 import tracemalloc
 
-import bmesh
 import bpy
 import numpy as np
 import pytest
