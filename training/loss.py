@@ -84,4 +84,4 @@ class PrimitiveLoss(torch.nn.Module):
 
         loss = loss_eos + loss_class + loss_t + loss_r + loss_s + self.chamfer_weight * loss_cd
         parts = {"eos": loss_eos, "class": loss_class, "t": loss_t, "r": loss_r, "s": loss_s, "cd": loss_cd}
-        return loss, {k: float(v) for k, v in parts.items()}
+        return loss, {k: float(v.detach()) for k, v in parts.items()}

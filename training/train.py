@@ -31,7 +31,7 @@ def parse_args(argv=None):
     ap = argparse.ArgumentParser(description="train the primitive transformer")
     ap.add_argument("--out", required=True, help="run directory (checkpoint, log, config)")
     ap.add_argument("--steps", type=int, default=6000, help="total optimizer steps (sets the LR schedule)")
-    ap.add_argument("--minutes", type=float, default=0, help="stop this run after this long (0 = no limit)")
+    ap.add_argument("--minutes", type=float, default=0, help="training time budget over all resumed segments; the LR schedule follows it (0 = none)")
     ap.add_argument("--batch", type=int, default=32, help="samples per step per process")
     ap.add_argument("--lr", type=float, default=6e-4)
     ap.add_argument("--warmup", type=int, default=200)
@@ -49,10 +49,14 @@ def parse_args(argv=None):
     return ap.parse_args(argv)
 
 
-def lr_at(step, args):
+def lr_at(step, args, elapsed_s=0.0):
+    """Warmup, then cosine to 5% over whichever runs out first: steps or --minutes."""
     if step < args.warmup:
         return args.lr * (step + 1) / args.warmup
-    progress = min(1.0, (step - args.warmup) / max(1, args.steps - args.warmup))
+    progress = (step - args.warmup) / max(1, args.steps - args.warmup)
+    if args.minutes:
+        progress = max(progress, elapsed_s / (args.minutes * 60))
+    progress = min(1.0, progress)
     return args.lr * (0.05 + 0.95 * 0.5 * (1 + math.cos(math.pi * progress)))
 
 
@@ -87,7 +91,7 @@ def validate(model, loss_fn, val, n_latents, device):
     return {k: v / count for k, v in totals.items()}
 
 
-def save(path, model, opt, step, args, data_base, started_step, training_info):
+def save(path, model, opt, step, args, data_base, started_step, training_info, elapsed_s):
     tmp = path + ".tmp"
     torch.save(
         {
@@ -99,6 +103,7 @@ def save(path, model, opt, step, args, data_base, started_step, training_info):
             "data_base": data_base,
             "segment_start_step": started_step,
             "training_info": training_info,
+            "elapsed_s": elapsed_s,
         },
         tmp,
     )
@@ -116,13 +121,14 @@ def main(argv=None):
     ckpt_path = os.path.join(args.out, "ckpt.pt")
 
     cfg = ModelConfig(**{f.name: getattr(args, f.name) for f in fields(ModelConfig)})
-    step, data_base, info = 0, 0, {}
+    step, data_base, info, elapsed_before = 0, 0, {}, 0.0
     ckpt = torch.load(ckpt_path, map_location="cpu", weights_only=False) if os.path.exists(ckpt_path) else None
     if ckpt:
         cfg = ModelConfig(**ckpt["config"])  # the run's model is fixed by its first segment
         step = ckpt["step"]
         data_base = ckpt["data_base"] + (step - ckpt["segment_start_step"]) * args.batch * world + RESUME_JUMP
         info = ckpt.get("training_info", {})
+        elapsed_before = ckpt.get("elapsed_s", 0.0)
     model = PrimitiveTransformer(cfg).to(device)
     decay = [p for n, p in model.named_parameters() if p.dim() >= 2 and "emb" not in n and n != "pos"]
     other = [p for n, p in model.named_parameters() if not (p.dim() >= 2 and "emb" not in n and n != "pos")]
@@ -151,7 +157,7 @@ def main(argv=None):
             break
         pts, nrm, rows, lengths = (t.to(device, non_blocking=True) for t in (pts, nrm, rows, lengths))
         for g in opt.param_groups:
-            g["lr"] = lr_at(step, args)
+            g["lr"] = lr_at(step, args, elapsed_before + time.time() - t_start)
         loss, parts = loss_fn(ddp(pts, nrm, rows), rows, lengths)
         opt.zero_grad(set_to_none=True)
         loss.backward()
@@ -166,7 +172,7 @@ def main(argv=None):
         bar(step, f"loss {loss_avg:.3f} cd {parts['cd']:.4f} {rate:.1f} samples/s")
         record = None
         if step % 50 == 0:
-            record = {"step": step, "loss": loss_avg, **parts, "lr": lr_at(step, args), "samples_per_s": rate, "elapsed_s": time.time() - t_start}
+            record = {"step": step, "loss": loss_avg, **parts, "lr": opt.param_groups[0]["lr"], "samples_per_s": rate, "elapsed_s": time.time() - t_start}
         if step % args.val_every == 0 or step == args.steps:
             v = validate(model, loss_fn, val, cfg.n_latents, device)
             record = {**(record or {"step": step}), **{"val_" + k: x for k, x in v.items()}}
@@ -175,9 +181,9 @@ def main(argv=None):
         if record:
             with open(log_path, "a") as fh:
                 fh.write(json.dumps(record) + "\n")
-        out_of_time = args.minutes and time.time() - t_start > args.minutes * 60
+        out_of_time = args.minutes and elapsed_before + time.time() - t_start > args.minutes * 60
         if time.time() - t_ckpt > args.ckpt_minutes * 60 or step == args.steps or out_of_time:
-            save(ckpt_path, model, opt, step, args, data_base, segment_start, info)
+            save(ckpt_path, model, opt, step, args, data_base, segment_start, info, elapsed_before + time.time() - t_start)
             t_ckpt = time.time()
         if out_of_time:
             print(f"\ntime limit reached at step {step}", flush=True)
