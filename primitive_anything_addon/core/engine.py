@@ -271,8 +271,12 @@ _CACHE: dict = {}
 
 
 def load_model(directory=None) -> Model:
-    """The bundled model (cached per directory).  Raises WeightsError with a clear message."""
-    directory = os.path.abspath(directory or WEIGHTS_DIR)
+    """The bundled model (cached per directory).  Raises WeightsError with a clear message.
+
+    directory : folder with model.npz + model.json; default $PRIMITIVE_ANYTHING_WEIGHTS,
+        else the weights bundled with the add-on.
+    """
+    directory = os.path.abspath(directory or os.environ.get("PRIMITIVE_ANYTHING_WEIGHTS") or WEIGHTS_DIR)
     if directory in _CACHE:
         return _CACHE[directory]
     cfg_path, w_path = os.path.join(directory, CONFIG_FILE), os.path.join(directory, WEIGHTS_FILE)

@@ -1,0 +1,104 @@
+"""The command line: outputs in the file's own coordinates, up-axis handling, folders,
+and one-line errors with a non-zero exit for bad input."""
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+trimesh = pytest.importorskip("trimesh")
+
+from primitive_anything_addon import cli  # noqa: E402
+from primitive_anything_addon.core.assembly_io import read_json  # noqa: E402
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def run_cli(args, weights):
+    env = dict(os.environ, PRIMITIVE_ANYTHING_WEIGHTS=str(weights))
+    return subprocess.run([sys.executable, "-m", "primitive_anything_addon", "abstract", *args, "--points", "1024", "--no-refine"],
+                          cwd=ROOT, capture_output=True, text=True, env=env, timeout=300)
+
+
+@pytest.fixture(scope="module")
+def meshes(tmp_path_factory):
+    d = tmp_path_factory.mktemp("meshes")
+    box = trimesh.creation.box(bounds=[[10, 0, 0], [12, 1, 4]])  # tall along z
+    box.export(d / "box.ply")
+    box.export(d / "box.stl")
+    trimesh.creation.icosphere(subdivisions=2).export(d / "ball.off")
+    y_up = box.copy()
+    y_up.apply_transform([[1, 0, 0, 0], [0, 0, 1, 0], [0, -1, 0, 0], [0, 0, 0, 1]])
+    y_up.export(d / "box.glb")
+    (d / "garbage.obj").write_text("this is not a mesh\x00\x01")
+    (d / "empty.ply").write_text("ply\nformat ascii 1.0\nelement vertex 0\nelement face 0\nproperty list uchar int vertex_indices\nend_header\n")
+    tri = trimesh.Trimesh([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2]], process=False)
+    tri.export(d / "triangle.stl")
+    nan = trimesh.Trimesh([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, np.nan]], [[0, 1, 2], [0, 1, 3]], process=False)
+    nan.export(d / "nan.ply")
+    return d
+
+
+def test_one_file_writes_json_and_glb_in_file_coordinates(meshes, tiny_weights, tmp_path):
+    out = tmp_path / "box.json"
+    r = run_cli([str(meshes / "box.ply"), "-o", str(out), "--glb", str(tmp_path / "box.glb")], tiny_weights)
+    assert r.returncode == 0, r.stderr
+    assembly, meta = read_json(out)
+    assert meta["up_axis"] == "z" and len(assembly) >= 1
+    # the primitives sit where the box is, in the file's own frame
+    assert np.all(np.abs(assembly.translation - [11, 0.5, 2]) < 2.5)
+    scene = trimesh.load(tmp_path / "box.glb", force="mesh")
+    assert len(scene.faces) > 0
+
+
+def test_gltf_is_read_y_up_and_written_back_in_its_own_frame(meshes, tiny_weights, tmp_path):
+    r = run_cli([str(meshes / "box.glb"), "-o", str(tmp_path / "g.json")], tiny_weights)
+    assert r.returncode == 0, r.stderr
+    assembly, meta = read_json(tmp_path / "g.json")
+    assert meta["up_axis"] == "y"
+    assert np.all(np.abs(assembly.translation - [11, 2, -0.5]) < 2.5)  # the file's Y-up coordinates
+
+
+def test_up_axis_conversions_are_rotations():
+    for R in cli.UP_TO_WORLD.values():
+        np.testing.assert_allclose(R @ R.T, np.eye(3))
+        assert np.isclose(np.linalg.det(R), 1.0)
+    np.testing.assert_allclose(cli.UP_TO_WORLD["y"] @ [0, 1, 0], [0, 0, 1])
+    np.testing.assert_allclose(cli.UP_TO_WORLD["x"] @ [1, 0, 0], [0, 0, 1])
+
+
+def test_auto_up_picks_a_candidate(meshes, tiny_weights, tmp_path):
+    r = run_cli([str(meshes / "box.stl"), "-o", str(tmp_path / "a.json"), "--up", "auto"], tiny_weights)
+    assert r.returncode == 0, r.stderr
+    assert read_json(tmp_path / "a.json")[1]["up_axis"] in ("x", "y", "z")
+
+
+def test_folder_in_parallel_with_errors_reported(meshes, tiny_weights, tmp_path):
+    out = tmp_path / "out"
+    r = run_cli([str(meshes), "-o", str(out), "-j", "2"], tiny_weights)
+    assert r.returncode == 1  # some inputs are bad
+    for good in ("box", "ball"):
+        assert (out / f"{good}.json").exists() and (out / f"{good}.glb").exists()
+    errors = [line for line in r.stderr.splitlines() if ": error: " in line]
+    assert len(errors) == 4, r.stderr
+    assert "Traceback" not in r.stderr
+
+
+@pytest.mark.parametrize("name, message", [("missing.ply", "not found"), ("garbage.obj", ""), ("empty.ply", ""),
+                                            ("triangle.stl", "flat"), ("nan.ply", "")])
+def test_bad_input_one_line_error(meshes, tiny_weights, tmp_path, name, message):
+    r = run_cli([str(meshes / name), "-o", str(tmp_path / "x.json")], tiny_weights)
+    assert r.returncode != 0
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and "error" in lines[0] and message in lines[0], r.stderr
+    assert not (tmp_path / "x.json").exists()
+
+
+def test_huge_mesh_finishes(tmp_path, tiny_weights):
+    grid = trimesh.creation.icosphere(subdivisions=8)  # 1.3M faces
+    grid.export(tmp_path / "huge.ply")
+    r = run_cli([str(tmp_path / "huge.ply"), "-o", str(tmp_path / "h.json")], tiny_weights)
+    assert r.returncode == 0, r.stderr
+    assert json.loads((tmp_path / "h.json").read_text())["primitives"]

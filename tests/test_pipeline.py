@@ -1,0 +1,68 @@
+"""The shared pipeline: validation, frames, determinism, and clear errors for bad geometry."""
+import numpy as np
+import pytest
+
+from primitive_anything_addon.core.engine import load_model
+from primitive_anything_addon.core.pipeline import InputError, Settings, abstract_mesh, check_mesh
+
+FAST = dict(refine=False, symmetry=False, snap=False)
+
+
+def box_mesh(lo=(0, 0, 0), hi=(1, 2, 3)):
+    import trimesh
+
+    m = trimesh.creation.box(bounds=[lo, hi])
+    return np.asarray(m.vertices), np.asarray(m.faces)
+
+
+@pytest.fixture(scope="module")
+def model(tiny_weights):
+    return load_model(str(tiny_weights))
+
+
+def test_result_is_in_input_coordinates(model):
+    v, f = box_mesh((100, 200, 300), (110, 220, 330))
+    r = abstract_mesh(v, f, Settings(n_points=1024, **FAST), model)
+    # the normalized result mapped through the frame's inverse is the user-space result
+    back = r.normalized.transformed(np.linalg.inv(r.matrix))
+    np.testing.assert_allclose(back.matrices(), r.assembly.matrices(), atol=1e-9)
+    assert np.all(np.abs(r.assembly.translation - [105, 210, 315]) < 40)
+    assert 1 <= len(r.assembly) <= 16
+
+
+def test_same_seed_same_answer(model):
+    v, f = box_mesh()
+    s = Settings(n_points=1024, seed=3, temperature=1.0, **FAST)
+    a = abstract_mesh(v, f, s, model).assembly
+    b = abstract_mesh(v, f, s, model).assembly
+    np.testing.assert_array_equal(a.matrices(), b.matrices())
+
+
+def test_full_postprocessing_runs(model):
+    v, f = box_mesh()
+    r = abstract_mesh(v, f, Settings(n_points=1024), model)
+    assert len(r.assembly) >= 1 and np.all(np.isfinite(r.assembly.matrices()))
+    assert set(r.timings) >= {"sampling", "model", "refine"}
+
+
+@pytest.mark.parametrize(
+    "vertices, faces, message",
+    [
+        (np.zeros((0, 3)), np.zeros((0, 3), int), "no vertices"),
+        (np.eye(3), np.zeros((0, 3), int), "no faces"),
+        (np.array([[0, 0, 0], [1, 0, 0], [np.nan, 1, 0]]), [[0, 1, 2]], "NaN"),
+        (np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]]), [[0, 1, 2]], "flat"),
+        (np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0]]), [[0, 1, 2], [1, 3, 2]], "flat"),
+        (np.array([[0, 0, 0], [1e30, 0, 0], [0, 1e30, 0], [0, 0, 1e30]]), [[0, 1, 2], [0, 1, 3]], "too large"),
+        (np.eye(3), [[0, 1, 5]], "do not exist"),
+    ],
+)
+def test_bad_geometry_gets_a_clear_error(vertices, faces, message):
+    with pytest.raises(InputError, match=message):
+        check_mesh(vertices, faces)
+
+
+def test_bad_settings_are_rejected(model):
+    v, f = box_mesh()
+    with pytest.raises(InputError, match="quality"):
+        abstract_mesh(v, f, Settings(quality="nope"), model)
