@@ -11,9 +11,11 @@ import pytest
 from primitive_anything_addon.core.canonical import canonicalize
 from primitive_anything_addon.core.distance import closest, signed_distance
 from primitive_anything_addon.core.fit import nearest, score
+from primitive_anything_addon.core.postprocess import postprocess
 from primitive_anything_addon.core.primitives import Assembly
 from primitive_anything_addon.core.refine import refine
 from primitive_anything_addon.core.sampling import sample_primitives, sample_union_surface
+from primitive_anything_addon.core.symmetry import Mirror, asymmetry
 from primitive_anything_addon.core.tokenizer import decode, encode
 
 
@@ -165,6 +167,26 @@ def test_core_modules_need_only_numpy():
         "            raise ImportError('blocked ' + name)\n"
         "sys.meta_path.insert(0, Block())\n"
         "import primitive_anything_addon.core.refine, primitive_anything_addon.core.symmetry\n"
-        "import primitive_anything_addon.core.snapping\n"
+        "import primitive_anything_addon.core.snapping, primitive_anything_addon.core.postprocess\n"
     )
     subprocess.run([sys.executable, "-c", blocker], check=True)
+
+
+def test_mirror_refinement_is_exact_and_fits(clouds):
+    pts, nrm, ref = clouds["chair_cyl"]
+    plane = Mirror(np.array([1.0, 0.0, 0.0]), 0.0)
+    start = noisy(chair(1), 3)
+    out = refine(start, pts, nrm, mirror=plane)
+    assert asymmetry(out, plane) < 1e-9
+    assert chamfer(out, ref) < chamfer(refine(start, pts, nrm), ref) + 1e-3
+
+
+def test_postprocess_refines_symmetrizes_and_snaps(clouds):
+    pts, nrm, ref = clouds["chair"]
+    start = quantized(noisy(chair(), 6, dt=0.01, dr=0.02, ds=0.03))
+    out, info = postprocess(start, pts, nrm)
+    assert info["mirror"] is not None and abs(info["mirror"]["normal"][0]) > 0.999
+    plane = Mirror(np.array(info["mirror"]["normal"]), info["mirror"]["offset"])
+    assert asymmetry(out, plane) < 1e-9
+    assert info["score"][1] < info["score"][0] and info["primitives"] == (6, 6)
+    assert chamfer(out, ref) < chamfer(start, ref)

@@ -77,3 +77,16 @@ def test_shelf_between_two_sides_closes_both_gaps():
     out = snap_contacts(a, tolerance=0.02)
     assert np.isclose(out.translation[2, 0] - out.scale[2, 0], -0.48)
     assert np.isclose(out.translation[2, 0] + out.scale[2, 0], 0.48)
+
+
+def test_mirror_pairs_stay_exact():
+    from primitive_anything_addon.core.symmetry import Mirror, asymmetry, symmetrize
+
+    legs = [[x, y, -0.41] for x in (0.3, -0.3) for y in (0.3, -0.3)]
+    a = Assembly([0] + [1] * 4, [[0, 0, 0]] + legs, np.zeros((5, 3)), [[0.4, 0.4, 0.05]] + [[0.04, 0.04, 0.35]] * 4)
+    plane = Mirror(np.array([1.0, 0.0, 0.0]), 0.0)
+    a = symmetrize(a, plane)
+    out = snap_contacts(a, 0.02, mirror=plane)
+    assert asymmetry(out, plane) < 1e-9
+    tops = out.translation[:, 2] + out.scale[:, 2]
+    assert np.allclose(np.sort(tops)[:4], -0.05)

@@ -134,3 +134,15 @@ def test_part_across_the_plane_is_centred_on_it():
     assert len(out) == 1 and asymmetry(out, plane) < 1e-9
     assert abs(out.translation[0, 0]) < 1e-12
     assert len(reflect(out, plane)) == 1
+
+
+def test_partners_and_enforce_restore_exact_pairs():
+    from primitive_anything_addon.core.symmetry import enforce, mirror_partners
+
+    plane = PLANES[2]
+    a = symmetrize(scattered(8, 4), plane)
+    partner = mirror_partners(a, plane)
+    assert np.all(partner >= 0) and np.array_equal(partner[partner], np.arange(len(a)))
+    moved = noisy(a, 1, dt=0.005, dr=0.01, ds=0.02)  # each primitive on its own, as a step does
+    assert asymmetry(moved, plane) > 1e-3
+    assert asymmetry(enforce(moved, plane, partner), plane) < 1e-9

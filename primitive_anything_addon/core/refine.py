@@ -35,6 +35,7 @@ from .canonical import SYMMETRY_GROUPS, canonicalize
 from .distance import support, volumes
 from .fit import Layout, closest_on_owner, drop, evaluate, removal_scores
 from .primitives import Assembly, matrix_to_euler
+from .symmetry import enforce, mirror_partners, symmetrize
 
 ITERATIONS = 10  # Levenberg-Marquardt steps at strength 1
 POLISH_ITERATIONS = 3  # after pruning or merging changed the assembly
@@ -57,7 +58,7 @@ _DAMPING = (1e-3, 1e-5, 1e4)  # start, floor, ceiling
 
 
 def refine(assembly: Assembly, points, normals=None, strength=1.0, seed=0, prune=True, merge=True,
-           *, tolerance=TOLERANCE) -> Assembly:
+           *, tolerance=TOLERANCE, mirror=None) -> Assembly:
     """Fit an assembly to input surface points; returns a new, canonical Assembly.
 
     assembly : Assembly in the model frame
@@ -67,6 +68,9 @@ def refine(assembly: Assembly, points, normals=None, strength=1.0, seed=0, prune
     seed : int, the quadrature pattern and the subsampling of large inputs
     prune, merge : bool, allow dropping useless primitives and merging near-duplicates
     tolerance : float, total score increase allowed for pruning and merging at strength 1
+    mirror : symmetry.Mirror or None; if given the result is exactly symmetric about it
+        (the input is symmetrized first, every step keeps mirror pairs paired; pruning and
+        merging are off, since they act on single primitives)
     """
     points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
     if len(assembly) == 0 or len(points) == 0 or strength <= 0:
@@ -80,7 +84,12 @@ def refine(assembly: Assembly, points, normals=None, strength=1.0, seed=0, prune
 
     a = assembly.copy()
     a.scale = np.clip(a.scale, *SCALE_RANGE)
-    a, score = optimize(a, points, normals, int(np.ceil(ITERATIONS * strength)), seed)
+    keep_mirror = None
+    if mirror is not None:
+        a = symmetrize(a, mirror)
+        keep_mirror = (mirror, mirror_partners(a, mirror))
+        prune = merge = False
+    a, score = optimize(a, points, normals, int(np.ceil(ITERATIONS * strength)), seed, keep_mirror)
     budget = score + tolerance * strength
     changed = False
     if prune and len(a) > 1:
@@ -95,8 +104,11 @@ def refine(assembly: Assembly, points, normals=None, strength=1.0, seed=0, prune
 
 
 # ----------------------------------------------------------------------------- optimizer
-def optimize(a: Assembly, points, normals, iterations, seed=0):
-    """Levenberg-Marquardt on the deterministic score.  -> (assembly, score)."""
+def optimize(a: Assembly, points, normals, iterations, seed=0, keep_mirror=None):
+    """Levenberg-Marquardt on the deterministic score.  -> (assembly, score).
+
+    keep_mirror : (Mirror, partner indices) or None; each step is re-symmetrized.
+    """
     layout = Layout.of(a.kinds, seed)
     ev = evaluate(a, layout, points)
     lam = _DAMPING[0]
@@ -104,6 +116,8 @@ def optimize(a: Assembly, points, normals, iterations, seed=0):
         H, g = normal_equations(a, ev, points, normals)
         for _ in range(RETRIES):
             cand = apply_step(a, solve_step(a, H, g, lam))
+            if keep_mirror is not None:
+                cand = enforce(cand, *keep_mirror)
             cev = evaluate(cand, layout, points)
             if cev.score < ev.score:
                 break

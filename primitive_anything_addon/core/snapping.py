@@ -17,6 +17,7 @@ import numpy as np
 
 from .distance import support, volumes
 from .primitives import CUBOID, CYLINDER, Assembly
+from .symmetry import enforce, mirror_partners
 
 TOLERANCE = 0.02  # model frame (longest side 1.6): largest gap that is closed
 ANGLE = np.radians(10.0)  # A's axis must be this parallel to B's face normal to extend
@@ -95,12 +96,16 @@ def _move_is_free(before: Assembly, after: Assembly, i, j):
     return not np.any(_inside_others(after, inner[1], (i, j)) & ~_inside_others(before, inner[0], (i, j)))
 
 
-def snap_contacts(assembly: Assembly, tolerance=TOLERANCE, angle=ANGLE) -> Assembly:
+def snap_contacts(assembly: Assembly, tolerance=TOLERANCE, angle=ANGLE, mirror=None) -> Assembly:
     """Close gaps of at most ``tolerance`` between primitives and the flat faces of larger ones.
 
     assembly : Assembly (any frame; ``tolerance`` is in its units)
+    mirror : symmetry.Mirror or None; mirror pairs of the input stay exact pairs
     returns a new Assembly with the same primitives, some extended or moved to touch
     """
+    if mirror is not None:
+        partner = mirror_partners(assembly, mirror)
+        return enforce(snap_contacts(assembly, tolerance, angle), mirror, partner)
     a = assembly.copy()
     order = np.argsort(-volumes(a), kind="stable")
     cos_limit = np.cos(angle)

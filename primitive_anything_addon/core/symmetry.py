@@ -31,7 +31,7 @@ ICP_STEPS = 6  # plane refinement steps per candidate
 ICP_GAIN = 0.01  # a refinement step must lower the error by this fraction
 PAIR_COST = 0.6  # mirror partners differ by less than this, relative to their size
 SELF_TURN = np.radians(20.0)  # a lone primitive on the plane is turned at most this much
-MAX_POINTS = 4096
+MAX_POINTS = 2048  # larger clouds are subsampled: detection needs shape, not density
 
 
 @dataclass(frozen=True)
@@ -255,6 +255,14 @@ def _mean_rotation(Ra, Rb):
     return (U * D[:, None, :]) @ Vt
 
 
+def _pair_average(mine: Assembly, image: Assembly) -> Assembly:
+    """The average of a primitive and the mirror image of its partner (both single)."""
+    theirs = _aligned(mine, image)
+    R = _mean_rotation(mine.rotations(), theirs.rotations())
+    return Assembly(mine.kinds, 0.5 * (mine.translation + theirs.translation), matrix_to_euler(R),
+                    0.5 * (mine.scale + theirs.scale))
+
+
 def _onto_plane(a: Assembly, plane: Mirror):
     """Centre each primitive on the plane and turn its most aligned axis onto the normal,
     so that its reflection is itself.  -> (assembly, turn angle per primitive)"""
@@ -320,12 +328,51 @@ def symmetrize(assembly: Assembly, plane: Mirror, max_cost=PAIR_COST) -> Assembl
             parts.append(_onto_plane(a.subset([i]), plane)[0])
             done[i] = True
             continue
-        mine = a.subset([i])
-        theirs = _aligned(mine, mirrored.subset([j]))
-        R = _mean_rotation(mine.rotations(), theirs.rotations())
-        avg = Assembly(mine.kinds, 0.5 * (mine.translation + theirs.translation), matrix_to_euler(R),
-                       0.5 * (mine.scale + theirs.scale))
+        avg = _pair_average(a.subset([i]), mirrored.subset([j]))
         parts.append(avg)
         parts.append(reflect(avg, plane))
         done[i] = done[j] = True
     return canonicalize(Assembly.concatenate(parts))
+
+
+def mirror_partners(assembly: Assembly, plane: Mirror, atol=1e-6):
+    """For each primitive, the one equal to its mirror image (itself if self-symmetric), or -1.
+
+    atol is on 4x4 matrix entries up to the shape's symmetries (see ``asymmetry``).
+    """
+    n = len(assembly)
+    partner = np.full(n, -1)
+    if n == 0:
+        return partner
+    F, M = plane.matrix(), assembly.matrices()
+    for i in range(n):
+        G = FULL_GROUPS[int(assembly.kinds[i])]
+        G4 = np.zeros((len(G), 4, 4))
+        G4[:, :3, :3], G4[:, 3, 3] = G, 1.0
+        same = np.flatnonzero(assembly.kinds == assembly.kinds[i])
+        err = np.abs(np.einsum("nij,gjk->ngik", M[same], G4) - F @ M[i]).max((-1, -2)).min(1)
+        if err.min() <= atol:
+            partner[i] = same[int(err.argmin())]
+    return partner
+
+
+def enforce(assembly: Assembly, plane: Mirror, partner) -> Assembly:
+    """Restore exact symmetry for a known pairing (after each primitive moved on its own).
+
+    Pairs (i, partner[i]) become their average and its mirror image; self-partnered
+    primitives are put back on the plane; primitives with partner -1 are kept as they are.
+    """
+    a = assembly.copy()
+    mirrored = reflect(a, plane)
+    for i, j in enumerate(partner):
+        if j < 0 or j < i:
+            continue
+        if j == i:
+            one = _onto_plane(a.subset([i]), plane)[0]
+            a.translation[i], a.rotation[i], a.scale[i] = one.translation[0], one.rotation[0], one.scale[0]
+            continue
+        avg = _pair_average(a.subset([i]), mirrored.subset([j]))
+        image = reflect(avg, plane)
+        for k, src in ((i, avg), (j, image)):
+            a.translation[k], a.rotation[k], a.scale[k] = src.translation[0], src.rotation[0], src.scale[0]
+    return a
