@@ -1,0 +1,143 @@
+"""One training sample from one seed: build, pose, tokenize, sample the surface, augment.
+
+    >>> s = make_sample(7)
+    >>> s.tokens.shape, s.points.shape, s.family       # doctest: +SKIP
+    ((12, 10), (1024, 3), 'chair')
+
+``make_sample`` is a pure function of its arguments: the seed's generator is split into
+an object stream and a point stream, so the same seed gives the same object whatever
+``n_points`` is.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from primitive_anything_addon.core.canonical import canonicalize
+from primitive_anything_addon.core.primitives import Assembly
+from primitive_anything_addon.core.tokenizer import (
+    N_COLUMNS,
+    N_ROTATION,
+    N_SCALE,
+    N_TRANSLATION,
+    SCALE_RANGE,
+    TRANSLATION_RANGE,
+    decode,
+    quantize,
+    quantize_angle,
+)
+
+from .augment import augmented_points
+from .builders import FAMILIES
+from .complexity import MAX_PRIMITIVES, accept, draw_target, propose
+from .geometry import hidden_primitives
+from .pose import SCALE_LIMIT, normalized, pose
+
+BUILD_TRIES = 12  # draws per sample; the last one accepts any count <= max_primitives
+
+
+@dataclass(frozen=True)
+class Sample:
+    """A corpus sample in the tokenizer's frame.
+
+    tokens : (n, 10) int64   tokenizer.encode rows, canonical and ordered
+    points : (n_points, 3) float32   surface samples after augmentation
+    normals : (n_points, 3) float32  unit normals
+    owner : (n_points,) int64        token row each point lies on
+    family : str
+    """
+
+    tokens: np.ndarray
+    points: np.ndarray
+    normals: np.ndarray
+    owner: np.ndarray
+    family: str
+
+
+def encode_ordered(assembly: Assembly):
+    """tokenizer.encode plus the order it sorts into.
+
+    returns tokens (n, 10) int64 (equal to ``encode(assembly)``) and rank (n,) int64, the
+    token row of each primitive of ``assembly``.  Mirrors encode's steps (the tests hold
+    the two equal) because encode does not expose its permutation, and owner indices
+    must follow the sorted rows.
+    """
+    a = canonicalize(assembly)
+    rows = np.empty((len(a), N_COLUMNS), dtype=np.int64)
+    rows[:, 0] = a.kinds
+    rows[:, 1:4] = quantize(a.translation, *TRANSLATION_RANGE, N_TRANSLATION)
+    rows[:, 4:7] = quantize_angle(a.rotation)
+    rows[:, 7:10] = quantize(a.scale, *SCALE_RANGE, N_SCALE)
+    order = np.lexsort([rows[:, c] for c in (9, 8, 7, 6, 5, 4, 0, 1, 2, 3)])
+    rank = np.empty(len(order), dtype=np.int64)
+    rank[order] = np.arange(len(order))
+    return rows[order], rank
+
+
+def fixed_point(tokens, tol=1e-6):
+    """Whether every row decodes to primitives that canonicalize() leaves unchanged.
+
+    Quantization can move a primitive whose symmetric equivalents nearly tie in Euler
+    norm onto the wrong side of the tie; such a row decodes to a non-canonical primitive.
+    Only tilted rows (rx or ry off zero) can do that: a pure turn about z stays within
+    [-45, 45] degrees after rounding.
+    """
+    tilted = (tokens[:, 4] != N_ROTATION // 2) | (tokens[:, 5] != N_ROTATION // 2)
+    if not tilted.any():
+        return True
+    d = decode(tokens[tilted])
+    c = canonicalize(d)
+    turn = np.abs((c.rotation - d.rotation + np.pi) % (2 * np.pi) - np.pi)
+    return bool(turn.max() < tol and np.abs(c.scale - d.scale).max() < tol)
+
+
+def clean(assembly: Assembly, rng):
+    """Drop parts that tokens or points could not show: duplicate rows and buried parts.
+
+    returns (assembly, tokens, rank).  A dropped duplicate may have reached a little
+    further than its twin, so a changed assembly is normalized again before encoding.
+    """
+    tokens, rank = encode_ordered(assembly)
+    _, first = np.unique(tokens, axis=0, return_index=True)
+    keep = np.isin(rank, first)  # one primitive per distinct token row
+    keep[keep] = ~hidden_primitives(assembly.subset(np.flatnonzero(keep)), rng)
+    if keep.all():
+        return assembly, tokens, rank
+    kept = normalized(assembly.subset(np.flatnonzero(keep)))
+    return (kept, *encode_ordered(kept))
+
+
+def make_object(seed_or_rng, max_primitives=MAX_PRIMITIVES, family=None):
+    """(family name, Assembly, tokens, rank): the posed, normalized, cleaned object and its tokens.
+
+    Redraws until the object is encodable (every half-extent inside the scale range, every
+    row a canonical fixed point) and its primitive count serves the drawn target.
+    """
+    rng = np.random.default_rng(seed_or_rng)
+    cap = max_primitives if family is None else min(max_primitives, FAMILIES[family].sizes[1])
+    target = draw_target(rng, cap)  # fixed across redraws, so hard buckets keep their share
+    for attempt in range(BUILD_TRIES):
+        last = attempt == BUILD_TRIES - 1
+        name, parts = propose(rng, target, family, attempt)
+        posed = pose(parts.assembly(), rng)
+        if posed is None:
+            continue
+        posed, tokens, rank = clean(posed, rng)
+        if not accept(len(posed), target, max_primitives, forced=family is not None or last):
+            continue
+        if posed.scale.max() <= SCALE_LIMIT and fixed_point(tokens):
+            return name, posed, tokens, rank
+    raise RuntimeError(f"no valid object after {BUILD_TRIES} draws (family={family!r})")
+
+
+def make_sample(seed: int, n_points: int = 1024, max_primitives: int = MAX_PRIMITIVES, family: str | None = None) -> Sample:
+    """The training sample for ``seed``.
+
+    seed : int;  n_points : points per sample;  max_primitives : longest token sequence
+    (objects are resampled, never truncated, to fit);  family : force one family.
+    """
+    object_rng, point_rng = np.random.default_rng(seed).spawn(2)
+    name, assembly, tokens, rank = make_object(object_rng, max_primitives, family)
+    points, normals, owner = augmented_points(assembly, n_points, point_rng)
+    return Sample(tokens, points, normals, rank[owner], name)
