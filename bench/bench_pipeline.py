@@ -1,0 +1,222 @@
+"""Benchmark the full pipeline on a folder of meshes or on held-out synthetic objects.
+
+    .venv/bin/python bench/bench_pipeline.py                          # 12 corpus objects
+    .venv/bin/python bench/bench_pipeline.py --meshes ../shared/meshes
+    .venv/bin/python bench/bench_pipeline.py --count 4 --weights /tmp/w --out /tmp/report
+
+Methods, each scored in the model frame with metrics.score (DESIGN_NOTES section 2):
+
+    model      the pipeline with refinement, symmetry and snapping off
+    refined    the same decoded tokens, then the pipeline's own post-processing
+    box        one oriented bounding box of the reference points (the floor)
+
+Synthetic objects come from ``training.corpus.make_sample`` with seeds >= 10_000_000
+(never used for training); their true primitives are known, so RI / VOI / SC are
+reported too.  Meshes given with --meshes are read in place, never copied.
+
+Writes <out>/README.md (tables + one picture per mesh: input, model, refined) and
+<out>/results.json; prints the same numbers.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+
+import numpy as np
+
+ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
+sys.path.insert(0, ROOT)
+
+from primitive_anything_addon.core import metrics  # noqa: E402
+from primitive_anything_addon.core import normalize, pipeline  # noqa: E402
+from primitive_anything_addon.core.primitives import Assembly, decompose_matrix  # noqa: E402
+from primitive_anything_addon.core.sampling import sample_union_surface  # noqa: E402
+
+TEST_SEED = 10_000_000
+MESH_SUFFIXES = (".obj", ".glb", ".gltf", ".ply", ".stl", ".off")
+METHODS = ("model", "refined", "box")
+SHAPE_KEYS = ("chamfer", "emd", "hausdorff", "voxel_iou")
+SEG_KEYS = ("rand_index", "variation_of_information", "segmentation_covering")
+SHORT = {"chamfer": "CD", "emd": "EMD", "hausdorff": "HD", "voxel_iou": "IoU", "rand_index": "RI",
+         "variation_of_information": "VOI", "segmentation_covering": "SC"}
+IMAGE_SIZE = 200
+
+
+# ----------------------------------------------------------------------------- inputs
+def synthetic_inputs(count):
+    """(name, vertices, faces, true assembly in the mesh's frame) for held-out corpus objects."""
+    from training.corpus import make_sample
+
+    from primitive_anything_addon.core.assembly_io import assembly_to_trimesh
+    from primitive_anything_addon.core.tokenizer import decode
+
+    for seed in range(TEST_SEED, TEST_SEED + count):
+        s = make_sample(seed, n_points=256)
+        truth = decode(s.tokens)
+        mesh = assembly_to_trimesh(truth)
+        yield f"{seed}_{s.family}", np.asarray(mesh.vertices), np.asarray(mesh.faces), truth
+
+
+def mesh_inputs(folder):
+    import trimesh
+
+    for name in sorted(os.listdir(folder)):
+        if not name.lower().endswith(MESH_SUFFIXES):
+            continue
+        mesh = trimesh.load(os.path.join(folder, name), force="mesh")
+        yield os.path.splitext(name)[0], np.asarray(mesh.vertices), np.asarray(mesh.faces), None
+
+
+# ----------------------------------------------------------------------------- methods
+def oriented_box(points):
+    """One box: trimesh's minimum-volume oriented bounds of the points."""
+    import trimesh
+
+    to_origin, extents = trimesh.bounds.oriented_bounds(points)
+    M = np.linalg.inv(to_origin) @ np.diag(np.append(np.asarray(extents) / 2.0, 1.0))
+    t, r, s = decompose_matrix(M)
+    return Assembly([0], [t], [r], [s])
+
+
+def run_methods(vertices, faces, settings, model, points_ref):
+    """-> (matrix to the model frame, input samples, {method: (assembly, seconds)})."""
+    fast = pipeline.Settings(**{**vars(settings), "refine": False, "symmetry": False, "snap": False})
+    t = time.perf_counter()
+    res = pipeline.abstract_mesh(vertices, faces, fast, model)
+    t_model = time.perf_counter() - t
+    timings = {}
+    t = time.perf_counter()
+    refined = pipeline._postprocess(res.normalized.copy(), res.points, res.normals, settings, timings)
+    t_post = time.perf_counter() - t
+    t = time.perf_counter()
+    box = oriented_box(points_ref)
+    t_box = time.perf_counter() - t
+    out = {"model": (res.normalized, t_model), "refined": (refined, t_model + t_post), "box": (box, t_box)}
+    return res, out
+
+
+def scores(assembly, ref, truth_points=None, truth_labels=None, seed=0):
+    row = metrics.score(ref, assembly, seed=seed)
+    if truth_points is not None:
+        row.update(metrics.segmentation_scores(truth_points, truth_labels, assembly, seed=seed))
+    return row
+
+
+# ----------------------------------------------------------------------------- report
+def picture(path, points, normals, assemblies):
+    from training.corpus.render import render_assembly, render_points, write_png
+
+    panels = [render_points(points, normals, size=IMAGE_SIZE)]
+    panels += [render_assembly(a, size=IMAGE_SIZE) for a in assemblies]
+    gap = np.ones((IMAGE_SIZE, 4, 3))
+    write_png(path, np.concatenate(sum(([p, gap] for p in panels), [])[:-1], axis=1))
+
+
+def fmt(v):
+    return f"{v:.4f}" if abs(v) < 10 else f"{v:.2f}"
+
+
+def table(rows, keys, methods):
+    head = "| mesh | method | " + " | ".join(SHORT.get(k, k) for k in keys) + " | primitives | time (s) |"
+    lines = [head, "|" + "---|" * (len(keys) + 4)]
+    for name, by_method in rows:
+        for m in methods:
+            r = by_method[m]
+            vals = " | ".join(fmt(r[k]) if k in r else "–" for k in keys)
+            lines.append(f"| {name} | {m} | {vals} | {r['primitives']} | {r['seconds']:.2f} |")
+    return "\n".join(lines)
+
+
+def averages(rows, keys, methods):
+    lines = ["| method | " + " | ".join(SHORT.get(k, k) for k in keys) + " | primitives | time (s) |",
+             "|" + "---|" * (len(keys) + 3)]
+    for m in methods:
+        vals = [np.mean([r[m][k] for _, r in rows if k in r[m]]) for k in keys]
+        prim = np.mean([r[m]["primitives"] for _, r in rows])
+        sec = np.mean([r[m]["seconds"] for _, r in rows])
+        lines.append(f"| {m} | " + " | ".join(fmt(v) for v in vals) + f" | {prim:.1f} | {sec:.2f} |")
+    return "\n".join(lines)
+
+
+def write_report(out, rows, source, settings, keys, device):
+    body = [
+        "# Pipeline benchmark",
+        "",
+        f"Inputs: {source}. Command: `.venv/bin/python bench/bench_pipeline.py {' '.join(sys.argv[1:])}`.",
+        f"Settings: {json.dumps(vars(settings))}. Machine: {device}.",
+        "",
+        "Scores in the model frame (bounding box centred, longest side 1.6) against 10,000 visible-surface",
+        "points of the input mesh: CD (Chamfer, both directions summed), EMD (1,000 points), HD (Hausdorff),",
+        "IoU (surface voxels, 32^3); lower is better except IoU, RI, SC. With 10k samples a perfect answer",
+        "scores CD ~ 0.02 (sampling floor). Time: model = sampling + decoding; refined = model + post-processing",
+        "(refinement, symmetry, snapping); box = fitting the box.",
+        "",
+        "## Averages",
+        "",
+        averages(rows, keys, METHODS),
+        "",
+        "## Per mesh",
+        "",
+        table(rows, keys, METHODS),
+        "",
+        "## Pictures (input: visible-surface samples | model | refined)",
+        "",
+    ]
+    body += [f"**{name}**\n\n![{name}](images/{name}.png)\n" for name, _ in rows]
+    with open(os.path.join(out, "README.md"), "w", encoding="utf-8") as fh:
+        fh.write("\n".join(body))
+
+
+# ----------------------------------------------------------------------------- main
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--meshes", help="folder of meshes (default: synthetic held-out corpus objects)")
+    ap.add_argument("--count", type=int, default=12, help="synthetic objects")
+    ap.add_argument("--weights", help="model folder (default: the bundled weights)")
+    ap.add_argument("--out", default=os.path.join(ROOT, "reports", "benchmark"))
+    ap.add_argument("--points", type=int, default=pipeline.Settings.n_points)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--no-images", action="store_true")
+    args = ap.parse_args(argv)
+
+    from primitive_anything_addon.core.engine import load_model
+
+    model = load_model(args.weights)
+    settings = pipeline.Settings(n_points=args.points, seed=args.seed)
+    os.makedirs(os.path.join(args.out, "images"), exist_ok=True)
+    inputs = mesh_inputs(args.meshes) if args.meshes else synthetic_inputs(args.count)
+    source = f"meshes in `{args.meshes}`" if args.meshes else \
+        f"{args.count} synthetic objects (training.corpus.make_sample, seeds {TEST_SEED}..)"
+    keys = SHAPE_KEYS if args.meshes else SHAPE_KEYS + SEG_KEYS
+    rows = []
+    for name, v, f, truth in inputs:
+        v, f = pipeline.check_mesh(v, f)
+        M = normalize.normalization_matrix(v[np.unique(f)])
+        vm = normalize.apply(M, v)
+        ref, ref_normals = metrics.visible_surface_points(vm, f, metrics.N_SAMPLES, seed=args.seed)
+        tp = tl = None
+        if truth is not None:
+            tp, _, tl = sample_union_surface(truth.transformed(M), metrics.N_SAMPLES, args.seed)
+        res, results = run_methods(v, f, settings, model, ref)
+        by_method = {}
+        for m, (a, sec) in results.items():
+            by_method[m] = {**scores(a, ref, tp, tl, args.seed), "primitives": len(a), "seconds": sec}
+        rows.append((name, by_method))
+        print(name, " ".join(f"{m}: CD {r['chamfer']:.4f} IoU {r['voxel_iou']:.3f} n={r['primitives']} "
+                             f"{r['seconds']:.1f}s" for m, r in by_method.items()), flush=True)
+        if not args.no_images:
+            picture(os.path.join(args.out, "images", f"{name}.png"), ref, ref_normals,
+                    [results["model"][0], results["refined"][0]])
+    device = f"{os.cpu_count()} CPU cores, NumPy inference"
+    write_report(args.out, rows, source, settings, keys, device)
+    with open(os.path.join(args.out, "results.json"), "w", encoding="utf-8") as fh:
+        json.dump({name: r for name, r in rows}, fh, indent=1)
+    print()
+    print(averages(rows, keys, METHODS))
+
+
+if __name__ == "__main__":
+    main()
