@@ -89,7 +89,7 @@ def run_methods(vertices, faces, settings, model, points_ref):
     t_model = time.perf_counter() - t
     timings = {}
     t = time.perf_counter()
-    refined = pipeline._postprocess(res.normalized.copy(), res.points, res.normals, settings, timings)
+    refined = pipeline.postprocess_stage(res.normalized.copy(), res.points, res.normals, settings, timings)
     t_post = time.perf_counter() - t
     t = time.perf_counter()
     box = oriented_box(points_ref)

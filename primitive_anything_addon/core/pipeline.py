@@ -165,27 +165,18 @@ def abstract_points(points, normals, settings: Settings | None = None, model=Non
     tokens = model.generate(points[sub], normals[sub], settings.decode_options())
     assembly = decode(tokens)
     timings["model"] = time.perf_counter() - t
-    assembly = _postprocess(assembly, points, normals, settings, timings)
+    assembly = postprocess_stage(assembly, points, normals, settings, timings)
     return Result(assembly, assembly, np.eye(4), points, normals, tokens, timings)
 
 
-def _postprocess(assembly, points, normals, settings, timings):
-    """Refinement, symmetry and snapping (each optional, each timed)."""
-    from . import refine as refine_mod
+def postprocess_stage(assembly, points, normals, settings, timings):
+    """Refinement, symmetry and snapping as the settings say (timed under "refine")."""
+    from .postprocess import postprocess
 
     t = time.perf_counter()
-    plane = None
-    if settings.symmetry:
-        from .symmetry import detect_mirror, symmetrize
-
-        plane = detect_mirror(points, normals)
-    if settings.refine and settings.refine_strength > 0:
-        assembly = refine_mod.refine(assembly, points, normals, strength=settings.refine_strength, seed=settings.seed)
-    if settings.snap:
-        from .snapping import snap_contacts
-
-        assembly = snap_contacts(assembly)
-    if plane is not None:
-        assembly = symmetrize(assembly, plane)
+    if settings.refine or settings.symmetry or settings.snap:
+        assembly, _ = postprocess(assembly, points, normals, refine=settings.refine and settings.refine_strength > 0,
+                                  symmetry=settings.symmetry, snap=settings.snap, strength=settings.refine_strength,
+                                  seed=settings.seed)
     timings["refine"] = time.perf_counter() - t
     return assembly
