@@ -24,7 +24,7 @@ sys.path.insert(0, str(REPO))
 sys.path.insert(0, str(REPO / "blender_tests"))
 
 WIDTH, HEIGHT = 560, 480  # per half
-BACKGROUND = (0.92, 0.92, 0.93)
+BACKGROUND = (0.97, 0.97, 0.98)
 
 
 def register_addon():
@@ -80,7 +80,7 @@ def frame_camera(scene, obj):
     cam_data.lens = 50
     cam = bpy.data.objects.new("Camera", cam_data)
     scene.collection.objects.link(cam)
-    direction = Vector((-0.55, -1.0, 0.45)).normalized()
+    direction = Vector((-0.4, -1.0, 0.35)).normalized()
     fov = 2 * math.atan(cam_data.sensor_width / (2 * cam_data.lens)) * min(1.0, HEIGHT / WIDTH)
     cam.location = centre + direction * (radius * 1.08 / math.sin(fov / 2))
     cam.rotation_euler = (-direction).to_track_quat("-Z", "Y").to_euler()
