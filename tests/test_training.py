@@ -1,0 +1,80 @@
+"""Training code on tiny models: the loss falls, a run resumes where it stopped, the
+exported weights load in the NumPy engine, and DDP runs with two CPU processes."""
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+torch = pytest.importorskip("torch")
+
+from primitive_anything_addon.core.engine import load_model  # noqa: E402
+from training.data import TRAIN_SEED_BASE, VALIDATION_SEED, CorpusBatches, train_seed  # noqa: E402
+from training.export import main as export_main  # noqa: E402
+from training.loss import PrimitiveLoss, euler_to_matrix  # noqa: E402
+from training.model import ModelConfig, PrimitiveTransformer  # noqa: E402
+from training.train import main as train_main  # noqa: E402
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+TINY = ["--width", "32", "--depth", "2", "--heads", "4", "--n-points", "64", "--n-latents", "8",
+        "--max-primitives", "24", "--batch", "4", "--workers", "0", "--val-count", "8", "--fourier", "2"]
+
+
+def test_torch_euler_matches_core():
+    from primitive_anything_addon.core.primitives import euler_to_matrix as np_euler
+
+    e = np.random.default_rng(0).uniform(-3, 3, (50, 3))
+    np.testing.assert_allclose(euler_to_matrix(torch.tensor(e)).numpy(), np_euler(e), atol=1e-12)
+
+
+def test_seed_ranges_are_disjoint():
+    assert train_seed(1, 0) == TRAIN_SEED_BASE > VALIDATION_SEED + 10**6
+
+
+def test_batches_have_padding_and_lengths():
+    pts, nrm, rows, lengths = next(iter(CorpusBatches(1, 4, 64, 8, 24, pool=2)))
+    assert pts.shape == (4, 64, 3) and rows.shape[0] == 4 and rows.shape[2] == 10
+    assert int(lengths.max()) == rows.shape[1] and int(lengths.min()) >= 1
+
+
+def test_loss_decreases_on_a_fixed_batch():
+    torch.manual_seed(0)
+    cfg = ModelConfig(n_points=64, n_latents=8, max_primitives=24, width=32, depth=2, heads=4, fourier=2)
+    model, loss_fn = PrimitiveTransformer(cfg), PrimitiveLoss()
+    batch = next(iter(CorpusBatches(1, 4, 64, 8, 24, pool=1)))
+    opt = torch.optim.AdamW(model.parameters(), lr=3e-3)
+    losses = []
+    for _ in range(30):
+        loss, _ = loss_fn(model(*batch[:3]), batch[2], batch[3])
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+        losses.append(float(loss.detach()))
+    assert losses[-1] < 0.6 * losses[0]
+
+
+def test_resume_and_export(tmp_path):
+    out = str(tmp_path / "run")
+    train_main(["--out", out, "--steps", "4", "--val-every", "2"] + TINY)
+    first = torch.load(os.path.join(out, "ckpt.pt"), weights_only=False)
+    assert first["step"] == 4
+    train_main(["--out", out, "--steps", "6", "--val-every", "2"] + TINY)
+    second = torch.load(os.path.join(out, "ckpt.pt"), weights_only=False)
+    assert second["step"] == 6 and second["data_base"] > first["data_base"]
+    log = [json.loads(line) for line in open(os.path.join(out, "log.jsonl"))]
+    assert [r["step"] for r in log if "val_loss" in r] == [2, 4, 6]
+    export_main([os.path.join(out, "ckpt.pt"), "--out", str(tmp_path / "w")])
+    model = load_model(str(tmp_path / "w"))
+    assert model.meta["training"]["steps"] == 6 and model.config["width"] == 32
+
+
+def test_ddp_two_cpu_processes(tmp_path):
+    out = str(tmp_path / "ddp")
+    cmd = [sys.executable, "-m", "torch.distributed.run", "--nproc_per_node", "2", "--master_port", "29517",
+           "-m", "training.train", "--out", out, "--steps", "3", "--val-every", "3", "--backend", "gloo"] + TINY
+    proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=240)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    ckpt = torch.load(os.path.join(out, "ckpt.pt"), weights_only=False)
+    assert ckpt["step"] == 3 and ckpt["training_info"]["batch"] == 8
