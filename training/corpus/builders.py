@@ -221,6 +221,17 @@ def family(group, sizes, weight=1.0):
     return register
 
 
+# Neighbouring repeats closer than two translation bins (2 x 2/128 of the 1.6-wide frame)
+# would quantize onto the same token row.
+TOKEN_PITCH = 2 * (2.0 / 128) / 1.6
+
+
+def resolvable(length, extent):
+    """How many evenly spaced repeats along ``length`` the tokens can still tell apart,
+    for an object whose longest side is ``extent``."""
+    return int(length / max(extent, 1e-9) / TOKEN_PITCH)
+
+
 def fit(budget, base, per, lo, hi):
     """How many repeats of a ``per``-primitive element bring ``base`` primitives near budget."""
     return int(max(lo, min(hi, round((budget - base) / max(per, 1)))))

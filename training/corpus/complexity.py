@@ -20,6 +20,8 @@ COUNT_BUCKETS = ((1, 23, 0.62), (24, 48, 0.185), (49, 144, 0.195))
 MAX_PRIMITIVES = COUNT_BUCKETS[-1][1]
 TEMPLATE_TRIES = 4  # template draws before falling back on a free composition
 FALLBACKS = ("random_attached", "random_stack", "random_scatter")
+UNDERSHOOT = 0.6
+RANDOM_SHARE = 0.2  # free compositions among first draws
 
 
 def _count_weights(lo, hi):
@@ -50,18 +52,47 @@ def draw_target(rng, max_primitives=MAX_PRIMITIVES):
     return int(rng.choice(counts, p=w / w.sum()))
 
 
-def eligible(count, exclude_group="random"):
-    """Template families whose declared range holds ``count``, and their weights."""
-    fams = [f for f in FAMILIES.values() if f.sizes[0] <= count <= f.sizes[1] and f.group != exclude_group]
-    return fams, np.array([f.weight for f in fams])
+def count_probability():
+    """P(target = n) for n = 0..MAX_PRIMITIVES under the paper's distribution, (145,)."""
+    p = np.zeros(MAX_PRIMITIVES + 1)
+    for (lo, hi, share), (counts, w) in zip(COUNT_BUCKETS, _SHAPES):
+        p[counts] += share * w
+    return p
 
 
-def pick_family(rng, count, random_share=0.2):
+def coverage(fam: Family, p=None):
+    """Probability that a drawn target falls in the family's range."""
+    p = count_probability() if p is None else p
+    return float(p[fam.sizes[0] : fam.sizes[1] + 1].sum())
+
+
+def _pick_weights():
+    """Per-family pick weight: its own weight over its coverage.
+
+    A family that only makes 2-5 primitives (a mug) is eligible for few targets; dividing
+    by coverage keeps it from being crowded out by families that reach every count.
+    """
+    p = count_probability()
+    return {name: f.weight / max(coverage(f, p), 1e-3) for name, f in FAMILIES.items()}
+
+
+PICK_WEIGHTS = _pick_weights()
+
+
+def eligible(count, group=None):
+    """Families whose declared range holds ``count`` (templates, or only ``group``) and pick weights."""
+    fams = [
+        f for f in FAMILIES.values()
+        if f.sizes[0] <= count <= f.sizes[1] and ((f.group != "random") if group is None else (f.group == group))
+    ]
+    return fams, np.array([PICK_WEIGHTS[f.name] for f in fams])
+
+
+def pick_family(rng, count, random_share=RANDOM_SHARE):
     """A family for a target count: free compositions ``random_share`` of the time, else a template."""
     fams, w = eligible(count)
     if rng.random() < random_share or not fams:
-        fams, w = [f for f in FAMILIES.values() if f.group == "random" and f.sizes[0] <= count <= f.sizes[1]], None
-        w = np.array([f.weight for f in fams])
+        fams, w = eligible(count, group="random")
     return fams[int(rng.choice(len(fams), p=w / w.sum()))]
 
 
@@ -83,7 +114,13 @@ def propose(rng, target, family: str | None = None, attempt=0):
 
 
 def accept(count, target, max_primitives=MAX_PRIMITIVES, forced=False):
-    """Whether a finished object with ``count`` primitives serves a draw of ``target``."""
+    """Whether a finished object with ``count`` primitives serves a draw of ``target``.
+
+    Same bucket, and in the wide top bucket at least UNDERSHOOT of the target: templates
+    tend to fall short of large budgets, which would starve the 100-144 range.
+    """
     if not 1 <= count <= max_primitives:
         return False
-    return forced or bucket_of(count) == bucket_of(target)
+    if forced:
+        return True
+    return bucket_of(count) == bucket_of(target) and (target <= COUNT_BUCKETS[1][1] or count >= UNDERSHOOT * target)

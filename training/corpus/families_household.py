@@ -98,7 +98,7 @@ def bottle(rng, budget):
     return p
 
 
-@family("household", (2, 24), weight=1.0)
+@family("household", (2, 24), weight=0.8)
 def vase(rng, budget):
     u = rng.uniform
     p = Parts()
@@ -118,7 +118,7 @@ def vase(rng, budget):
     return p
 
 
-@family("household", (2, 20), weight=1.0)
+@family("household", (2, 20), weight=0.8)
 def bucket(rng, budget):
     u = rng.uniform
     p = Parts()

@@ -186,7 +186,7 @@ def piano(rng, budget):
     return p
 
 
-@family("instrument", (4, 27), weight=0.8)
+@family("instrument", (4, 27), weight=0.6)
 def drum_kit(rng, budget):
     u = rng.uniform
     p = Parts()
@@ -235,7 +235,7 @@ def tree(rng, budget):
     H = u(3.0, 20.0)
     trunk_r = H * u(0.02, 0.04)
     style = rng.integers(3)
-    kind = ELLIPSOID if rng.random() < 0.45 else CUBOID
+    kind = ELLIPSOID if rng.random() < 0.35 else CUBOID
     if style == 0:  # conifer: stacked tiers
         trunk = H * 0.25
         p.cyl((0, 0, trunk / 2), trunk_r, trunk)
@@ -274,7 +274,7 @@ def potted_plant(rng, budget):
     p.cyl((0, 0, h - 0.005), r * 0.92, 0.02)  # soil
     leaves = fit(budget, len(p), 1, 1, 24)
     stem = h * u(0.5, 1.5)
-    flat = rng.random() < 0.5
+    flat = rng.random() < 0.65
     for k in range(leaves):
         a = 2 * math.pi * k / leaves + u(0, 0.3)
         lean = u(0.2, 1.0)

@@ -20,7 +20,7 @@ from primitive_anything_addon.core.primitives import CUBOID, CYLINDER, ELLIPSOID
 from .builders import Parts, family
 
 HALF_PI = math.pi / 2
-KIND_P = (0.87, 0.095, 0.035)  # cuboid, cylinder, ellipsoid among free primitives
+KIND_P = (0.88, 0.095, 0.025)  # cuboid, cylinder, ellipsoid among free primitives
 
 
 def random_kind(rng, p=KIND_P):
@@ -129,7 +129,7 @@ def random_stack(rng, budget):
         w = u(0.3, 0.8)
         z = 0.0
         for i in range(n):
-            kind = random_kind(rng, (0.86, 0.09, 0.05))
+            kind = random_kind(rng, (0.88, 0.09, 0.03))
             w = min(w * u(0.75, 1.1), 0.9) if i else w
             hx, hy, hz = w * u(0.5, 1.0), w * u(0.5, 1.0), u(0.05, 0.4)
             if kind == CYLINDER:
@@ -182,7 +182,7 @@ def random_blocks(rng, budget):
         if z > 0 and (x, y, z - 1) not in taken:
             continue  # nothing floats
         taken.add(cell)
-        kind = CUBOID if rng.random() < 0.9 else CYLINDER
+        kind = CUBOID if rng.random() < 0.95 else CYLINDER
         p.add(kind, (x * size, y * size, z * h + h / 2), (size / 2, size / 2, h / 2))
         for d in ((1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, 1)):
             frontier.append((x + d[0], y + d[1], z + d[2]))

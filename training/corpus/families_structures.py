@@ -9,7 +9,7 @@ import math
 
 from primitive_anything_addon.core.primitives import CUBOID
 
-from .builders import Parts, family, fit
+from .builders import Parts, family, fit, resolvable
 
 HALF_PI = math.pi / 2
 
@@ -221,32 +221,45 @@ def bridge(rng, budget):
     return p
 
 
+def fence_run(p: Parts, rng, L, h, posts, rails, pickets, pw, round_posts):
+    """A straight fence along x, centred at the origin: posts, rails and pickets in front."""
+    spacing = L / max(posts - 1, 1)
+    for i in range(posts):
+        p.column((-L / 2 + spacing * i, 0, h / 2 + 0.05), pw / 2, h + 0.1, round_posts)
+    for j in range(rails):
+        p.box((0, pw * 0.8, h * (0.2 + 0.7 * (j + 0.5) / rails)), (L, 0.03, 0.1))
+    pitch = L / max(pickets, 1)
+    for i in range(pickets):
+        p.box((-L / 2 + pitch * (i + 0.5), pw * 0.8 + 0.03, h * 0.55), (pitch * 0.6, 0.02, h * 0.95))
+
+
 @family("structure", (3, 144), weight=1.5)
 def fence(rng, budget):
+    """A straight fence or a closed rectangular pen of four runs.
+
+    Pickets are capped so that neighbours stay two translation bins apart in the frame
+    (the tokenizer could not tell denser ones apart).
+    """
     u = rng.uniform
     p = Parts()
-    h = u(0.8, 1.8)
-    posts = fit(budget, 0, 4, 2, 8) if rng.random() < 0.5 else int(rng.integers(2, 8))
-    spacing = u(1.5, 2.5)
-    L = spacing * (posts - 1)
+    h, pw = u(0.8, 1.8), u(0.08, 0.15)
     rails = int(rng.integers(1, 4))
-    pw = u(0.08, 0.15)
     round_posts = rng.random() < 0.3
-    for i in range(posts):
-        x = -L / 2 + spacing * i
-        if round_posts:
-            p.cyl((x, 0, h / 2 + 0.05), pw / 2, h + 0.1)
-        else:
-            p.box((x, 0, h / 2 + 0.05), (pw, pw, h + 0.1))
-    for j in range(rails):
-        z = h * (0.2 + 0.7 * (j + 0.5) / rails)
-        p.box((0, pw * 0.8, z), (L, 0.03, 0.1))
-    left = budget - len(p)
-    if left > 0:
-        n = min(left, int(L / 0.09))
-        pitch = L / max(n, 1)
-        for i in range(n):  # pickets in front of the rails
-            p.box((-L / 2 + pitch * (i + 0.5), pw * 0.8 + 0.03, h * 0.55), (pitch * 0.6, 0.02, h * 0.95))
+    pen = budget > 40 and rng.random() < 0.5
+    sides = ((u(4.0, 12.0), 0.0), (u(4.0, 12.0), math.pi / 2)) if pen else ((u(1.5, 17.0), 0.0),)
+    extent = max(L for L, _ in sides)
+    per_side = budget / (4 if pen else 1)
+    for k, (L, yaw) in enumerate(sides * (2 if pen else 1)):
+        posts = max(2, min(8, int(L / 2.0) + 1))
+        room = max(0, int(per_side) - posts - rails)
+        pickets = min(room, resolvable(L, extent))
+        start = len(p)
+        fence_run(p, rng, L, h, posts, rails, pickets, pw, round_posts)
+        if pen:  # runs 0 and 2 on y = +-W/2, runs 1 and 3 on x = +-L/2
+            other = sides[1 - k % 2][0]
+            sign = 1 if k < 2 else -1
+            offset = (sign * other / 2, 0, 0) if k % 2 else (0, sign * other / 2, 0)
+            p.moved(offset, yaw=yaw + (math.pi if k >= 2 else 0.0), start=start)
     return p
 
 

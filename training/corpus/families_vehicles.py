@@ -152,7 +152,7 @@ def bus(rng, budget):
     return p
 
 
-def wagon(p: Parts, x, length, width, height, wheel_r, kind, windows=0):
+def wagon(p: Parts, x, length, width, height, wheel_r, kind, windows=0, skirted=False):
     """One rail wagon (coach with ``windows`` per side, tank car or open hopper) on two bogies."""
     z = wheel_r * 2 + 0.2
     if kind == 0:
@@ -167,12 +167,16 @@ def wagon(p: Parts, x, length, width, height, wheel_r, kind, windows=0):
     for sgn in (1, -1):
         bx = x + sgn * length * 0.35
         p.box((bx, 0, wheel_r + 0.05), (1.8, width * 0.7, 0.3))  # bogie frame
+        if skirted:  # modern stock: a skirt hides the wheels entirely
+            with p.mirror(1):
+                p.box((bx, width * 0.35 + 0.12, wheel_r * 1.1), (2.6, 0.1, wheel_r * 2.0))
+            continue
         with p.mirror(1):  # side frame hiding the inner wheel of each pair
             p.box((bx, width * 0.35 + 0.12, wheel_r), (2.2, 0.1, wheel_r * 1.2))
         axle_wheels(p, bx, width * 0.35 + 0.05, wheel_r, 0.12)
 
 
-@family("vehicle", (10, 140), weight=0.8)
+@family("vehicle", (10, 140), weight=0.6)
 def train(rng, budget):
     u = rng.uniform
     p = Parts()
@@ -201,17 +205,18 @@ def train(rng, budget):
     kinds = [int(rng.integers(3)) if rng.random() < 0.3 else 0 for _ in range(n)]
     coaches = max(1, kinds.count(0))
     windows = fit(budget, len(p) + 14 * n, 2 * coaches, 0, 12)
+    skirted = not steam and rng.random() < 0.5
     x = -Ll / 2
     for kind in kinds:
         L = u(12.0, 16.0)
         x -= 0.8
         p.box((x + 0.4, 0, z), (0.8, 0.3, 0.3))  # coupler
-        wagon(p, x - L / 2, L, W, u(2.5, 3.5), wr, kind, windows)
+        wagon(p, x - L / 2, L, W, u(2.5, 3.5), wr, kind, windows, skirted)
         x -= L
     return p
 
 
-@family("vehicle", (8, 64), weight=1.5)
+@family("vehicle", (8, 64), weight=1.2)
 def plane(rng, budget):
     u = rng.uniform
     p = Parts()
@@ -352,7 +357,7 @@ def rocket(rng, budget):
     return p
 
 
-@family("vehicle", (17, 123), weight=1.0)
+@family("vehicle", (17, 123), weight=0.6)
 def bicycle(rng, budget):
     u = rng.uniform
     p = Parts()

@@ -81,6 +81,14 @@ def markdown(stats, args, seconds, sample_families, family_names):
         f"Wall time {seconds:.1f} s on this machine: {args.count / seconds:.0f} samples/s in one process"
         " (bench/bench_corpus.py measures it properly).",
         "",
+        "How a sample is made (training/corpus): draw a primitive count from the paper's distribution;"
+        " pick a family whose range holds it (templates built in metres from real dimensions, mirrored"
+        " where the object is symmetric, or a free composition); turn it about z (sometimes"
+        " arbitrarily); normalize by the exact bounds (centre 0, longest side 1.6); drop parts that are"
+        " buried or quantize onto another part's token row; redraw until the count lands in the drawn"
+        " bucket and every row is a canonical fixed point; sample the outer surface of the union and"
+        " augment the points.",
+        "",
         "## Primitive counts",
         "",
         "| bucket | share | paper |",
