@@ -4,8 +4,10 @@
     s = make_sample(seed=3, n_points=1024, max_primitives=144)
     s.tokens, s.points, s.normals, s.owner, s.family
 
-See DESIGN in sample.py (pipeline), complexity.py (counts), augment.py (point noise),
-and the families_*.py modules (what gets built).
+Modules, one concern each: builders (part helpers, family registry), families_* (what gets
+built), complexity (primitive counts, family picks), pose (orientation, frame), geometry
+(exact bounds, fast union sampling, buried parts), augment (point noise), sample (the
+pipeline), stream / generate (on-the-fly samples, .npz shards), render / report (pictures).
 """
 from .catalog import FAMILIES, GROUPS
 from .sample import Sample, make_object, make_sample

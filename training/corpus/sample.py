@@ -2,7 +2,7 @@
 
     >>> s = make_sample(7)
     >>> s.tokens.shape, s.points.shape, s.family       # doctest: +SKIP
-    ((12, 10), (1024, 3), 'chair')
+    ((24, 10), (1024, 3), 'bus')
 
 ``make_sample`` is a pure function of its arguments: the seed's generator is split into
 an object stream and a point stream, so the same seed gives the same object whatever
