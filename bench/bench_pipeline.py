@@ -107,12 +107,11 @@ def scores(assembly, ref, truth_points=None, truth_labels=None, seed=0):
 
 # ----------------------------------------------------------------------------- report
 def picture(path, points, normals, assemblies):
-    from training.corpus.render import render_assembly, render_points, write_png
+    from primitive_anything_addon.preview import render_assembly, render_points, side_by_side, write_png
 
     panels = [render_points(points, normals, size=IMAGE_SIZE)]
     panels += [render_assembly(a, size=IMAGE_SIZE) for a in assemblies]
-    gap = np.ones((IMAGE_SIZE, 4, 3))
-    write_png(path, np.concatenate(sum(([p, gap] for p in panels), [])[:-1], axis=1))
+    write_png(path, side_by_side(panels))
 
 
 def fmt(v):

@@ -121,7 +121,7 @@ def run_one(path, args, many):
         if png_path:
             from .preview import render_comparison
 
-            render_comparison(png_path, result.points, result.normalized)
+            render_comparison(png_path, result.points, result.normalized, normals=result.normals)
     except (CliError, InputError, WeightsError, OSError, ValueError) as exc:
         return False, f"{path}: error: {exc}"
     return True, f"{path}: {len(assembly)} primitives in {time.perf_counter() - t0:.2f} s -> {json_path}"

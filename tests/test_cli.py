@@ -102,3 +102,11 @@ def test_huge_mesh_finishes(tmp_path, tiny_weights):
     r = run_cli([str(tmp_path / "huge.ply"), "-o", str(tmp_path / "h.json")], tiny_weights)
     assert r.returncode == 0, r.stderr
     assert json.loads((tmp_path / "h.json").read_text())["primitives"]
+
+
+def test_png_writes_a_picture(meshes, tiny_weights, tmp_path):
+    png = tmp_path / "box.png"
+    r = run_cli([str(meshes / "box.ply"), "-o", str(tmp_path / "box.json"), "--png", str(png)], tiny_weights)
+    assert r.returncode == 0, r.stderr
+    data = png.read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 1024

@@ -11,17 +11,17 @@ import numpy as np
 import pytest
 
 from primitive_anything_addon.core.canonical import canonicalize
-from primitive_anything_addon.core.primitives import CUBOID, CYLINDER, Assembly, inside_canonical
+from primitive_anything_addon.core.primitives import CUBOID, CYLINDER, Assembly, exact_bounds, inside_canonical
 from primitive_anything_addon.core.sampling import sample_union_surface
-from primitive_anything_addon.core.tokenizer import encode, decode
+from primitive_anything_addon.core.tokenizer import encode, decode, encode_with_order
+from primitive_anything_addon.preview import render_assembly, write_png
 from training.corpus import FAMILIES, make_object, make_sample
 from training.corpus import augment as aug
 from training.corpus.complexity import COUNT_BUCKETS
 from training.corpus.generate import generate, read_shard
-from training.corpus.geometry import exact_bounds, hidden_primitives, sample_union_fast
+from training.corpus.geometry import hidden_primitives
 from training.corpus.pose import SCALE_LIMIT
-from training.corpus.render import render_assembly, write_png
-from training.corpus.sample import clean, encode_ordered
+from training.corpus.sample import clean
 from training.corpus.stream import sample_seed, stream
 
 SEEDS = range(120)
@@ -83,7 +83,7 @@ def test_tokens_equal_tokenizer_encode_and_rank_maps_rows():
     for seed in range(40):
         _, a, tokens, rank = object_of(seed)
         assert np.array_equal(tokens, encode(a))
-        again, rank2 = encode_ordered(a)
+        again, rank2 = encode_with_order(a)
         assert np.array_equal(again, tokens) and np.array_equal(rank, rank2)
         for i in range(0, len(a), max(1, len(a) // 5)):  # row rank[i] is primitive i's row
             assert np.array_equal(tokens[rank[i]], encode(a.subset([i]))[0])
@@ -131,20 +131,9 @@ def chair_like():
     return Assembly(k, t, np.zeros((6, 3)), s)
 
 
-def test_fast_union_sampler_matches_core():
-    rng = np.random.default_rng(0)
-    cases = [chair_like()]
-    for n in (1, 7, 30):
-        cases.append(Assembly(rng.integers(0, 3, n), rng.uniform(-0.5, 0.5, (n, 3)), rng.uniform(-1, 1, (n, 3)), rng.uniform(0.05, 0.3, (n, 3))))
-    for a in cases:
-        for seed in (0, 1):
-            for x, y in zip(sample_union_fast(a, 700, seed), sample_union_surface(a, 700, seed)):
-                assert np.array_equal(x, y)
-
-
 def test_union_drops_coplanar_contact():
     a = chair_like()
-    p, n, o = sample_union_fast(a, 4000, 0)
+    p, n, o = sample_union_surface(a, 4000, 0)
     # No sample on the seat's underside above a leg top, none on a leg's top face, none on the
     # seat top under the back's foot, none on the back's bottom cap.
     leg_tops = (np.abs(p[:, 2] - 0.4) < 1e-9) & (np.abs(np.abs(p[:, 0]) - 0.2) < 0.03) & (np.abs(np.abs(p[:, 1]) - 0.2) < 0.03)

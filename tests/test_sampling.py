@@ -7,8 +7,10 @@ import pytest
 import trimesh
 from scipy.spatial.transform import Rotation
 
-from primitive_anything_addon.core.primitives import CUBOID, CYLINDER, ELLIPSOID, Assembly
+from primitive_anything_addon.core.primitives import CUBOID, CYLINDER, ELLIPSOID, Assembly, exact_bounds
 from primitive_anything_addon.core.sampling import (
+    CONTACT_EPS,
+    covered,
     farthest_point_order,
     primitive_areas,
     sample_mesh_surface,
@@ -225,6 +227,34 @@ def test_union_samples_lie_outside_the_other_primitives():
     inside[np.arange(len(p)), owner] = False
     assert not inside.any()
     np.testing.assert_allclose(np.linalg.norm(nrm, axis=1), 1.0)
+
+
+def test_broad_phase_covered_matches_every_pair_test():
+    """covered() skips pairs whose bounds cannot meet; the answer equals testing every pair."""
+    rng = np.random.default_rng(0)
+    cases = [seat_on_leg()]
+    for n in (1, 7, 30):
+        cases.append(Assembly(rng.integers(0, 3, n), rng.uniform(-0.5, 0.5, (n, 3)), rng.uniform(-1, 1, (n, 3)), rng.uniform(0.05, 0.3, (n, 3))))
+    for a in cases:
+        for seed in (0, 1):
+            p, nrm, owner = sample_primitives(a, 700, seed=seed)
+            inside = a.contains(p + CONTACT_EPS * nrm)  # (m, n), every pair
+            inside[np.arange(len(p)), owner] = False
+            cache = {}
+            assert np.array_equal(covered(a, p, nrm, owner, cache=cache), inside.any(1))
+            assert np.array_equal(covered(a, p, nrm, owner, cache=cache), inside.any(1))  # cache reused
+
+
+def test_exact_bounds_are_tight():
+    a = kind_assembly(CUBOID, n=12, seed=3)
+    a.kinds[:] = np.arange(12) % 3
+    lo, hi = exact_bounds(a)
+    p, _, owner = sample_primitives(a, 40_000, seed=4)
+    assert (p >= lo[owner] - 1e-12).all() and (p <= hi[owner] + 1e-12).all()
+    for i in range(len(a)):  # samples come near each side of the box (box corners are rarely hit)
+        mine = p[owner == i]
+        np.testing.assert_allclose(mine.min(0), lo[i], atol=0.1 * a.scale[i].max())
+        np.testing.assert_allclose(mine.max(0), hi[i], atol=0.1 * a.scale[i].max())
 
 
 def test_coincident_faces_stay_outer_surface():

@@ -27,6 +27,7 @@ from primitive_anything_addon.core.tokenizer import (
     dequantize,
     dequantize_angle,
     encode,
+    encode_with_order,
     quantize,
     quantize_angle,
 )
@@ -128,6 +129,14 @@ def test_small_ordering_example():
     got = decode(encode(a)).translation
     want = np.array([t[3], t[2], t[0], t[1]])
     np.testing.assert_allclose(got, want, atol=1 / 128)
+
+
+def test_encode_with_order_ranks_each_primitive():
+    a = random_assembly(5, 9)
+    rows, rank = encode_with_order(a)
+    assert np.array_equal(rows, encode(a)) and sorted(rank) == list(range(9))
+    for i in range(len(a)):  # row rank[i] is primitive i's row
+        assert np.array_equal(rows[rank[i]], encode(a.subset([i]))[0])
 
 
 def test_shapes_and_dtype():

@@ -9,7 +9,7 @@ import torch
 import torch.nn.functional as F
 
 from primitive_anything_addon.core import tokenizer as tok
-from primitive_anything_addon.core.sampling import _canonical_samples
+from primitive_anything_addon.core.sampling import canonical_samples
 
 
 def euler_to_matrix(e):
@@ -27,7 +27,7 @@ def euler_to_matrix(e):
 def canonical_point_sets(k=32, seed=0):
     """(3, k, 3) fixed points on the canonical cuboid, cylinder and sphere surfaces."""
     rng = np.random.default_rng(seed)
-    sets = [_canonical_samples(np.full(k, kind), np.ones((k, 3)), rng)[0] for kind in range(3)]
+    sets = [canonical_samples(np.full(k, kind), np.ones((k, 3)), rng)[0] for kind in range(3)]
     return torch.tensor(np.stack(sets), dtype=torch.float32)
 
 

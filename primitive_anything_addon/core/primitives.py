@@ -181,6 +181,24 @@ def inside_canonical(q, kinds, margin=0.0):
     return np.where(kinds == CUBOID, box, np.where(kinds == CYLINDER, cyl, ell))
 
 
+def exact_bounds(assembly: Assembly, rotations=None):
+    """Tight world-space axis-aligned bounds of each primitive.
+
+    rotations : optional (n, 3, 3) float, ``assembly.rotations()`` when already at hand
+    returns lo, hi : (n, 3) float
+    A box reaches sum_j |R_ij| s_j along world axis i, an ellipsoid |R_i. * s|, and an
+    elliptical cylinder its cap ellipse |(R_i0 s_0, R_i1 s_1)| plus its half-height |R_i2| s_2.
+    """
+    R = assembly.rotations() if rotations is None else rotations
+    A = R * assembly.scale[:, None, :]  # (n, 3, 3) columns = scaled local axes
+    box = np.abs(A).sum(-1)
+    ell = np.sqrt((A * A).sum(-1))
+    cyl = np.sqrt((A[..., :2] ** 2).sum(-1)) + np.abs(A[..., 2])
+    k = assembly.kinds[:, None]
+    half = np.where(k == CUBOID, box, np.where(k == CYLINDER, cyl, ell))
+    return assembly.translation - half, assembly.translation + half
+
+
 def kind_index(name):
     """'cuboid' -> 0, with a clear error for unknown names."""
     try:

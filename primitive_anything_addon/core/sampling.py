@@ -8,10 +8,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from .primitives import CUBOID, CYLINDER, ELLIPSOID, Assembly
+from .primitives import CUBOID, CYLINDER, ELLIPSOID, MIN_SCALE, Assembly, exact_bounds, inside_canonical
 
 CONTACT_EPS = 2e-3  # nudge along the normal that turns coplanar contact into "inside"
 _CHUNK = 2_000_000  # point x primitive pairs per containment batch (bounded memory)
+BOUNDS_PAD = 1e-9  # widen the broad phase a hair so round-off never loses a true pair
 _REJECTION_ROUNDS = 40  # redraws for curved surfaces; leftovers < 2**-40
 
 
@@ -89,7 +90,7 @@ def _rejection_sample(m, propose, accept, rng, rounds=_REJECTION_ROUNDS):
     return out
 
 
-def _canonical_samples(kinds, scale, rng):
+def canonical_samples(kinds, scale, rng):
     """Points and canonical normals on canonical shapes, area-weighted for the given scale.
 
     kinds (m,), scale (m, 3): the owner's kind and half-extents for each requested sample.
@@ -166,7 +167,7 @@ def sample_primitives(assembly: Assembly, count, seed=None):
     area = primitive_areas(assembly)
     owner = rng.choice(len(assembly), size=count, p=area / area.sum())
     s = np.maximum(assembly.scale[owner], 1e-6)
-    q, nc = _canonical_samples(assembly.kinds[owner], s, rng)
+    q, nc = canonical_samples(assembly.kinds[owner], s, rng)
     R = assembly.rotations()[owner]
     pts = np.einsum("mij,mj->mi", R, q * s) + assembly.translation[owner]
     nrm = np.einsum("mij,mj->mi", R, nc / s)
@@ -174,19 +175,51 @@ def sample_primitives(assembly: Assembly, count, seed=None):
     return pts, nrm, owner
 
 
-def covered(assembly: Assembly, points, normals, owner, eps=CONTACT_EPS):
+def covered(assembly: Assembly, points, normals, owner, eps=CONTACT_EPS, cache=None):
     """True where a surface sample is buried in, or in coplanar contact with, another primitive.
 
     Each sample is nudged by ``eps`` along its outward normal; if the nudged point is inside
     (or on) any primitive, the sample is not on the outer surface of the union.
+    points, normals : (m, 3) float;  owner : (m,) int, the primitive each sample lies on
+    cache : optional dict holding 'R', 'lo', 'hi' for the assembly, filled on first use and
+    reused across calls on the same assembly.
+    returns (m,) bool
+
+    A broad phase skips the (point, primitive) pairs whose bounding boxes cannot meet; the
+    narrow phase is Assembly.contains' arithmetic on the pairs left, so the answer is the
+    same as testing every pair, about ten times sooner at 144 primitives.
     """
-    nudged = np.asarray(points) + eps * np.asarray(normals)
+    if cache is None:
+        cache = {}
+    if "lo" not in cache:
+        if "R" not in cache:
+            cache["R"] = assembly.rotations()
+        lo, hi = exact_bounds(assembly, cache["R"])
+        cache["lo"], cache["hi"] = lo - BOUNDS_PAD, hi + BOUNDS_PAD
+    nudged = np.asarray(points, dtype=np.float64) + eps * np.asarray(normals)  # (m, 3)
+    owner = np.asarray(owner)
     out = np.zeros(len(nudged), dtype=bool)
     step = max(1, _CHUNK // max(1, len(assembly)))
     for i in range(0, len(nudged), step):
-        inside = assembly.contains(nudged[i : i + step])
-        inside[np.arange(len(inside)), owner[i : i + step]] = False
-        out[i : i + step] = inside.any(1)
+        out[i : i + step] = _covered_chunk(assembly, nudged[i : i + step], owner[i : i + step], cache)
+    return out
+
+
+def _covered_chunk(assembly: Assembly, nudged, owner, cache):
+    R, lo, hi = cache["R"], cache["lo"], cache["hi"]
+    # Broad phase, axis by axis so the (m, n) masks stay boolean.
+    cand = (nudged[:, None, 0] >= lo[None, :, 0]) & (nudged[:, None, 0] <= hi[None, :, 0])
+    for a in (1, 2):
+        cand &= (nudged[:, None, a] >= lo[None, :, a]) & (nudged[:, None, a] <= hi[None, :, a])
+    cand[np.arange(len(nudged)), owner] = False  # a sample never hides itself
+    i, j = np.nonzero(cand)
+    out = np.zeros(len(nudged), dtype=bool)
+    if len(i) == 0:
+        return out
+    # Narrow phase on the surviving pairs only, the same arithmetic as Assembly.to_local.
+    d = nudged[i] - assembly.translation[j]
+    q = np.einsum("kji,kj->ki", R[j], d) / np.maximum(assembly.scale[j], MIN_SCALE)
+    out[i[inside_canonical(q, assembly.kinds[j])]] = True
     return out
 
 
@@ -197,11 +230,12 @@ def sample_union_surface(assembly: Assembly, count, seed=None, eps=CONTACT_EPS):
     returns points (count, 3), normals (count, 3), owner (count,) int
     """
     rng = rng_of(seed)
+    cache: dict = {}  # rotations and bounds, shared by the rounds
     kept_p, kept_n, kept_o, total = [], [], [], 0
     batch = int(count * 1.5) + 16
     for _ in range(8):
         p, n, o = sample_primitives(assembly, batch, rng)
-        keep = ~covered(assembly, p, n, o, eps)
+        keep = ~covered(assembly, p, n, o, eps, cache)
         kept_p.append(p[keep]), kept_n.append(n[keep]), kept_o.append(o[keep])
         total += int(keep.sum())
         if total >= count:

@@ -65,6 +65,16 @@ def dequantize_angle(bins):
 
 def encode(assembly: Assembly) -> np.ndarray:
     """Assembly in the normalized frame -> (n, 10) int64 token rows, canonical and ordered."""
+    return encode_with_order(assembly)[0]
+
+
+def encode_with_order(assembly: Assembly):
+    """``encode`` plus where each primitive went in the sorted rows.
+
+    returns rows (n, 10) int64, equal to ``encode(assembly)``, and rank (n,) int64 with
+    rank[i] the token row of primitive i (so per-primitive data such as the owner of a
+    surface sample can follow the tokens: ``rank[owner]``).
+    """
     a = canonicalize(assembly)
     rows = np.empty((len(a), N_COLUMNS), dtype=np.int64)
     rows[:, 0] = a.kinds
@@ -72,8 +82,10 @@ def encode(assembly: Assembly) -> np.ndarray:
     rows[:, 4:7] = quantize_angle(a.rotation)
     rows[:, 7:10] = quantize(a.scale, *SCALE_RANGE, N_SCALE)
     # Sort on the quantized values so that equal bins order the same way everywhere.
-    keys = [rows[:, c] for c in (9, 8, 7, 6, 5, 4, 0, 1, 2, 3)]
-    return rows[np.lexsort(keys)]
+    order = np.lexsort([rows[:, c] for c in (9, 8, 7, 6, 5, 4, 0, 1, 2, 3)])
+    rank = np.empty(len(order), dtype=np.int64)
+    rank[order] = np.arange(len(order))
+    return rows[order], rank
 
 
 def decode(rows) -> Assembly:

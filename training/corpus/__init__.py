@@ -6,8 +6,8 @@
 
 Modules, one concern each: builders (part helpers, family registry), families_* (what gets
 built), complexity (primitive counts, family picks), pose (orientation, frame), geometry
-(exact bounds, fast union sampling, buried parts), augment (point noise), sample (the
-pipeline), stream / generate (on-the-fly samples, .npz shards), render / report (pictures).
+(buried parts), augment (point noise), sample (the pipeline), stream / generate (on-the-fly
+samples, .npz shards), report (pictures, drawn with primitive_anything_addon.preview).
 """
 from .catalog import FAMILIES, GROUPS
 from .sample import Sample, make_object, make_sample

@@ -13,8 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from primitive_anything_addon.core.primitives import Assembly
-
-from .geometry import sample_union_fast
+from primitive_anything_addon.core.sampling import sample_union_surface
 
 
 @dataclass(frozen=True)
@@ -144,7 +143,7 @@ def augmented_points(assembly: Assembly, n_points, rng, config: AugmentConfig = 
     need = int(np.ceil(n_points * (1.5 if steps["uneven"] else 1.0)))
 
     def draw():
-        p, n, o = sample_union_fast(assembly, count, rng)
+        p, n, o = sample_union_surface(assembly, count, rng)
         if steps["thin"]:
             p, n = thin_sheets(p, n, o, assembly, rng, config.thin_threshold)
         return p, n, o

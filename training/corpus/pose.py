@@ -12,10 +12,8 @@ import math
 import numpy as np
 
 from primitive_anything_addon.core.normalize import normalization_matrix
-from primitive_anything_addon.core.primitives import Assembly
+from primitive_anything_addon.core.primitives import Assembly, exact_bounds
 from primitive_anything_addon.core.tokenizer import SCALE_RANGE, SCALE_STEP
-
-from .geometry import exact_bounds
 
 ARBITRARY_P = 0.12  # share of samples in an arbitrary orientation rather than upright
 # A half-extent must stay inside the last scale bin or it would be clipped on encoding; a

@@ -6,7 +6,7 @@ Writes ``README.md`` (counts per family and group, primitive-count buckets and h
 type mix, throughput) and three PNGs: ``samples.png`` (random samples: decoded tokens
 left, augmented input points right), ``families.png`` (one sample of every family) and
 ``counts.png`` (primitive-count histogram, 1..144).  Rendering is the small NumPy
-renderer in render.py; no plotting library is needed.
+renderer in primitive_anything_addon/preview.py; no plotting library is needed.
 """
 from __future__ import annotations
 
@@ -18,10 +18,10 @@ from collections import Counter
 import numpy as np
 
 from primitive_anything_addon.core.tokenizer import decode
+from primitive_anything_addon.preview import bar_chart, draw_number, render_assembly, render_points, write_png
 
 from .builders import FAMILIES
 from .complexity import COUNT_BUCKETS, MAX_PRIMITIVES
-from .render import draw_number, render_assembly, render_points, write_png, bar_chart
 from .sample import make_sample
 from .stream import sample_seed
 

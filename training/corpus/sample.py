@@ -16,17 +16,7 @@ import numpy as np
 
 from primitive_anything_addon.core.canonical import canonicalize
 from primitive_anything_addon.core.primitives import Assembly
-from primitive_anything_addon.core.tokenizer import (
-    N_COLUMNS,
-    N_ROTATION,
-    N_SCALE,
-    N_TRANSLATION,
-    SCALE_RANGE,
-    TRANSLATION_RANGE,
-    decode,
-    quantize,
-    quantize_angle,
-)
+from primitive_anything_addon.core.tokenizer import N_ROTATION, decode, encode_with_order
 
 from .augment import augmented_points
 from .builders import FAMILIES
@@ -55,26 +45,6 @@ class Sample:
     family: str
 
 
-def encode_ordered(assembly: Assembly):
-    """tokenizer.encode plus the order it sorts into.
-
-    returns tokens (n, 10) int64 (equal to ``encode(assembly)``) and rank (n,) int64, the
-    token row of each primitive of ``assembly``.  Mirrors encode's steps (the tests hold
-    the two equal) because encode does not expose its permutation, and owner indices
-    must follow the sorted rows.
-    """
-    a = canonicalize(assembly)
-    rows = np.empty((len(a), N_COLUMNS), dtype=np.int64)
-    rows[:, 0] = a.kinds
-    rows[:, 1:4] = quantize(a.translation, *TRANSLATION_RANGE, N_TRANSLATION)
-    rows[:, 4:7] = quantize_angle(a.rotation)
-    rows[:, 7:10] = quantize(a.scale, *SCALE_RANGE, N_SCALE)
-    order = np.lexsort([rows[:, c] for c in (9, 8, 7, 6, 5, 4, 0, 1, 2, 3)])
-    rank = np.empty(len(order), dtype=np.int64)
-    rank[order] = np.arange(len(order))
-    return rows[order], rank
-
-
 def fixed_point(tokens, tol=1e-6):
     """Whether every row decodes to primitives that canonicalize() leaves unchanged.
 
@@ -98,14 +68,14 @@ def clean(assembly: Assembly, rng):
     returns (assembly, tokens, rank).  A dropped duplicate may have reached a little
     further than its twin, so a changed assembly is normalized again before encoding.
     """
-    tokens, rank = encode_ordered(assembly)
+    tokens, rank = encode_with_order(assembly)
     _, first = np.unique(tokens, axis=0, return_index=True)
     keep = np.isin(rank, first)  # one primitive per distinct token row
     keep[keep] = ~hidden_primitives(assembly.subset(np.flatnonzero(keep)), rng)
     if keep.all():
         return assembly, tokens, rank
     kept = normalized(assembly.subset(np.flatnonzero(keep)))
-    return (kept, *encode_ordered(kept))
+    return (kept, *encode_with_order(kept))
 
 
 def make_object(seed_or_rng, max_primitives=MAX_PRIMITIVES, family=None):

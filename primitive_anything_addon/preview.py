@@ -1,8 +1,13 @@
-"""A small NumPy renderer for report pictures: splatted, z-buffered, flat-shaded PNGs.
+"""A small NumPy renderer for previews and report pictures: splatted, z-buffered PNGs.
+
+    from primitive_anything_addon.preview import render_comparison
+    render_comparison("chair.png", result.points, result.normalized)   # input | primitives
 
 No matplotlib or PIL is needed (neither ships with Blender or this project's venv):
 surfaces are drawn as dense point splats with a z-buffer, and PNGs are written with
-zlib.  Good enough to see what the model learns from, not meant to be pretty.
+zlib.  Everything is drawn in the model frame (centred, longest side 1.6).  Used by the
+command line's --png, the corpus report and the benchmarks; good enough to see what the
+model reads and makes, not meant to be pretty.
 """
 from __future__ import annotations
 
@@ -12,10 +17,11 @@ import zlib
 
 import numpy as np
 
-from primitive_anything_addon.core.primitives import Assembly
-from primitive_anything_addon.core.sampling import sample_primitives
+from .core.primitives import Assembly
+from .core.sampling import sample_primitives
 
 BACKGROUND = (255, 255, 255)
+GAP = 4  # pixels of background between panels
 LIGHT = np.array([0.35, -0.45, 0.82]) / np.linalg.norm([0.35, -0.45, 0.82])  # camera frame
 
 # 3x5 digit glyphs, one string of 15 bits per digit (rows top to bottom).
@@ -87,14 +93,35 @@ def render_assembly(assembly: Assembly, size=160, view=None, density=10, seed=0)
     return img
 
 
-def render_points(points, normals, size=160, view=None):
-    """RGB float image of a point cloud with normals (grey, shaded)."""
+def render_points(points, normals=None, size=160, view=None):
+    """RGB float image of a point cloud (grey): Lambert-shaded with normals, depth-shaded without."""
     view = view_matrix() if view is None else view
     img = np.ones((size, size, 3)) * np.array(BACKGROUND) / 255
     depth = np.full((size, size), -np.inf)
     base = np.full((len(points), 3), 0.45)
-    splat(img, depth, points, shade(normals, view, base), view, size=2)
+    if normals is None:
+        z = np.asarray(points, dtype=np.float64) @ view[2]  # towards the viewer
+        near = (z - z.min()) / max(float(np.ptp(z)), 1e-12) if len(z) else z
+        colors = base * (0.55 + 0.45 * near)[:, None]
+    else:
+        colors = shade(normals, view, base)
+    splat(img, depth, points, colors, view, size=2)
     return img
+
+
+def side_by_side(panels, gap=GAP):
+    """Equally tall (H, W, 3) images left to right, ``gap`` background pixels between."""
+    bar = np.ones((panels[0].shape[0], gap, 3)) * np.array(BACKGROUND) / 255
+    return np.concatenate(sum(([p, bar] for p in panels), [])[:-1], axis=1)
+
+
+def render_comparison(path, points, assembly: Assembly, size=320, normals=None):
+    """Write one PNG: the input point cloud (left) beside the assembly (right).
+
+    points : (m, 3) float and assembly, both in the model frame;  normals : optional (m, 3)
+    for shading the points;  size : pixels of each square panel.
+    """
+    write_png(path, side_by_side([render_points(points, normals, size=size), render_assembly(assembly, size=size)]))
 
 
 def draw_number(image, value, x, y, scale=2, color=(0.0, 0.0, 0.0)):
