@@ -165,7 +165,8 @@ def main(argv=None):
         opt.step()
         step += 1
         seen += len(lengths) * world
-        loss_avg = float(loss) if loss_avg is None else 0.98 * loss_avg + 0.02 * float(loss)
+        value = float(loss.detach())
+        loss_avg = value if loss_avg is None else 0.98 * loss_avg + 0.02 * value
         if rank != 0:
             continue
         rate = seen / max(1e-9, time.time() - t_rate)
