@@ -100,7 +100,8 @@ def _settings(args):
 
     return Settings(n_points=args.points, seed=args.seed, temperature=args.temperature, top_k=args.top_k, top_p=args.top_p,
                     max_primitives=args.max_primitives, quality=args.quality, refine=not args.no_refine,
-                    refine_strength=args.refine_strength, symmetry=not args.no_symmetry, snap=not args.no_snap)
+                    refine_strength=args.refine_strength, symmetry=not args.no_symmetry, snap=not args.no_snap,
+                    complete=not args.no_complete)
 
 
 def run_one(path, args, many):
@@ -157,6 +158,7 @@ def build_parser():
     a.add_argument("--refine-strength", type=float, default=1.0)
     a.add_argument("--no-symmetry", action="store_true")
     a.add_argument("--no-snap", action="store_true")
+    a.add_argument("--no-complete", action="store_true", help="do not add primitives for uncovered parts")
     a.add_argument("-j", "--jobs", type=int, default=0, help="parallel processes for several files (0 = CPU count)")
     return ap
 

@@ -39,6 +39,7 @@ class Settings:
     refine, refine_strength : geometric refinement after decoding
     symmetry : detect a mirror plane and make the result exactly symmetric
     snap : close small gaps between parts that nearly touch
+    complete : add primitives for parts of the input left uncovered (with refine only)
     outer_only : drop samples on faces buried inside the shape (see visibility.py)
     """
 
@@ -54,6 +55,7 @@ class Settings:
     refine_strength: float = 1.0
     symmetry: bool = True
     snap: bool = True
+    complete: bool = True
     outer_only: bool = True
 
     def check(self):
@@ -170,13 +172,14 @@ def abstract_points(points, normals, settings: Settings | None = None, model=Non
 
 
 def postprocess_stage(assembly, points, normals, settings, timings):
-    """Refinement, symmetry and snapping as the settings say (timed under "refine")."""
+    """Refinement, symmetry, completion and snapping as the settings say (timed under "refine")."""
     from .postprocess import postprocess
 
     t = time.perf_counter()
     if settings.refine or settings.symmetry or settings.snap:
         assembly, _ = postprocess(assembly, points, normals, refine=settings.refine and settings.refine_strength > 0,
-                                  symmetry=settings.symmetry, snap=settings.snap, strength=settings.refine_strength,
+                                  symmetry=settings.symmetry, snap=settings.snap, complete=settings.complete,
+                                  strength=settings.refine_strength, max_primitives=settings.max_primitives,
                                   seed=settings.seed)
     timings["refine"] = time.perf_counter() - t
     return assembly

@@ -1,4 +1,4 @@
-"""Everything after decoding, in the order that works: refine, symmetrize, snap.
+"""Everything after decoding, in the order that works: refine, symmetrize, complete, snap.
 
     from primitive_anything_addon.core.postprocess import postprocess
     assembly, info = postprocess(decoded, points, normals)      # model frame
@@ -8,13 +8,18 @@
 3. with a plane: ``symmetrize`` pairs the primitives, then ``refine(mirror=plane)`` polishes
    while keeping the pairs exact.  The symmetric answer is kept unless it fits clearly
    worse than the free one (then the plane was wrong for this abstraction);
-4. ``snap_contacts`` closes the small gaps quantization leaves, mirror pairs kept exact.
+4. ``complete`` adds primitives for parts of the input the assembly leaves uncovered
+   (in mirror pairs when a plane is used), pruning what the additions make useless;
+5. ``snap_contacts`` closes the small gaps quantization leaves, mirror pairs kept exact.
+   With completion the answer with and without it are both snapped, the better one kept.
 """
 from __future__ import annotations
 
 import numpy as np
 
 from .canonical import canonicalize
+from .complete import MAX_PRIMITIVES
+from .complete import complete as complete_assembly
 from .fit import score
 from .primitives import Assembly
 from .refine import refine as refine_assembly
@@ -26,12 +31,15 @@ SYMMETRY_SLACK = (1.05, 1e-3)  # keep the symmetric fit if score <= free * a + b
 
 
 def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmetry=True, snap=True,
-                strength=1.0, snap_tolerance=SNAP_TOLERANCE, prune=True, merge=True, seed=0):
-    """Refine, symmetrize and snap a decoded assembly (model frame).
+                complete=True, strength=1.0, snap_tolerance=SNAP_TOLERANCE, prune=True, merge=True,
+                max_primitives=MAX_PRIMITIVES, seed=0):
+    """Refine, symmetrize, complete and snap a decoded assembly (model frame).
 
     points, normals : (m, 3) the input's outer-surface samples (normals may be None)
+    complete : add primitives where the input is uncovered (part of refinement: needs refine)
+    max_primitives : completion adds primitives up to this many
     returns (Assembly, info) with info = {"mirror": plane dict or None, "score": (before,
-    after), "primitives": (before, after)}
+    after), "primitives": (before, after), "completed": primitives completion added (net)}
     """
     points = np.asarray(points, dtype=np.float64)
     before = score(assembly, points, seed) if len(assembly) and len(points) else float("nan")
@@ -48,9 +56,16 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
             a = sym
         else:
             plane = None
-    if snap and len(a):
-        a = snap_contacts(a, snap_tolerance, mirror=plane)
-    after = score(a, points, seed) if len(a) and len(points) else float("nan")
+    options = [a]  # without completion, then with it
+    if complete and refine and len(points) and strength > 0:
+        done, report = complete_assembly(a, points, normals, mirror=plane, max_primitives=max_primitives, seed=seed)
+        if report["rounds"]:
+            options.append(done)
+    if snap:
+        options = [snap_contacts(o, snap_tolerance, mirror=plane) if len(o) else o for o in options]
+    scores = [score(o, points, seed) if len(o) and len(points) else float("nan") for o in options]
+    pick = 1 if len(options) > 1 and (np.isnan(scores[0]) or scores[1] < scores[0]) else 0
+    a, after = options[pick], scores[pick]
     info = {"mirror": None if plane is None else plane.to_dict(), "score": (before, after),
-            "primitives": (len(assembly), len(a))}
+            "primitives": (len(assembly), len(a)), "completed": len(a) - len(options[0])}
     return a, info

@@ -1,0 +1,389 @@
+"""Coverage completion: add primitives where no primitive is near the input.
+
+An undertrained decoder often misses whole parts, and refinement only moves and prunes
+what is there, so a region of the input can stay bare.  Completion fills it:
+
+    from primitive_anything_addon.core.complete import complete
+    fuller, info = complete(assembly, points, normals)                # model frame
+    fuller, info = complete(assembly, points, normals, mirror=plane)  # stays exactly symmetric
+
+Each round:
+
+1. uncovered points: farther than ``GAP`` outside the union (exact distances, distance.py);
+2. clusters: their voxels (``VOXEL``), 26-connected.  With a mirror the uncovered points
+   and their reflections are clustered together and only the clusters on the plane's
+   positive side or across it are kept (the others are their mirror images);
+3. each cluster with at least ``MIN_CLUSTER`` of the points gets a primitive fitted to it
+   alone: a small oriented box of the cluster (principal axes, then turned to shrink it),
+   then the best of box, cylinder and ellipsoid after a few Levenberg-Marquardt steps (a
+   box unless another kind scores clearly better).  A cluster one primitive fits poorly
+   (an L or U shape) is split in two by 2-means, recursively up to ``SPLIT_DEPTH`` levels,
+   where the halves' fits together score clearly better;
+4. the new primitives (with a mirror: with their mirror images) are added, every primitive
+   takes a few LM steps, and primitives that do not pay for themselves are pruned.
+
+Rounds stop at ``ROUNDS``, at ``max_primitives`` or when nothing is left uncovered.  Then
+``REPLACE`` times the worst primitive (its surface on average farther than ``gap`` from
+the input, the largest share of the union -> input score: a decoded box spanning a whole
+U shape) is removed and its points are completed afresh.  A round or a replacement is
+kept only if the two-sided score (fit.score) falls, so the result never scores worse
+than the input.
+"""
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+
+from .canonical import canonicalize
+from .distance import signed_distance
+from .fit import Layout, drop, evaluate
+from .primitives import CUBOID, CYLINDER, ELLIPSOID, Assembly, matrix_to_euler
+from .refine import MAX_POINTS, TOLERANCE, optimize, prune_primitives
+from .symmetry import mirror_partners, symmetrize
+
+GAP = 0.03  # model frame (longest side 1.6): an input point farther than this outside is uncovered
+VOXEL = 0.05  # cluster grid; 26-connected voxels are one cluster
+MIN_CLUSTER = 0.015  # fraction of the input points a cluster needs ...
+MIN_CLUSTER_POINTS = 12  # ... and at least this many
+ROUNDS = 4  # add-and-settle rounds at most
+MAX_PRIMITIVES = 64  # the result's size limit (the pipeline passes its own)
+FIT_STEPS = 6  # LM steps fitting one candidate to its cluster
+SETTLE_STEPS = 4  # LM steps on the whole assembly after adding
+PERCENTILE = 2.0  # extents from these percentiles of the projected cluster (outliers)
+MIN_HALF = 0.01  # half-thickness floor of a new primitive (a cluster seen from one side is flat)
+KIND_GAIN = 0.9  # a cylinder or ellipsoid replaces the box if it scores below this times the box
+SPLIT_DEPTH = 2  # halvings of a poorly fitting cluster
+SPLIT_GAIN = 0.8  # keep the halves if their union scores below this times the single fit
+SPLIT_FLOOR = 0.02  # a single fit scoring below this is good enough: no split
+MIN_GAIN = 1e-3  # a round must lower the score by this fraction
+FIT_POINTS = 256  # a cluster is fitted on at most this many of its points (drawn with ``seed``)
+ORIENT_TURNS = 9  # angles tried per axis when shrinking the oriented box
+REPLACE = 1  # worst-primitive replacements tried after the rounds
+_KMEANS_STEPS = 8
+
+
+def complete(assembly: Assembly, points, normals=None, *, mirror=None, max_primitives=MAX_PRIMITIVES,
+             rounds=ROUNDS, replace=REPLACE, gap=GAP, tolerance=TOLERANCE, seed=0):
+    """Add primitives for the parts of the input that the assembly leaves uncovered.
+
+    assembly : Assembly in the model frame (refined; may be empty)
+    points : (m, 3) float, the input's outer-surface samples;  normals : (m, 3) or None
+    mirror : symmetry.Mirror or None; the assembly must then be exactly symmetric about it
+        and stays so (new primitives come with their mirror images)
+    max_primitives : int, primitives are added only while the result stays within this many
+    rounds, replace : int, add-and-settle rounds and worst-primitive replacements at most
+    gap : float, distance outside the union beyond which a point counts as uncovered
+    tolerance : float, score increase allowed for pruning after each round
+    seed : int, the subsampling of large inputs and clusters, and the quadrature
+    returns (Assembly, info) with info = {"rounds": rounds and replacements kept, "added":
+    primitives added net (pruning may make it negative), "score": (before, after)}; the
+    assembly is canonical, and unchanged when nothing lowered the score
+    """
+    points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    a = canonicalize(assembly)
+    start = _score(a, points, seed) if len(points) else float("nan")
+    info = {"rounds": 0, "added": 0, "score": (start, start)}
+    if len(points) == 0:
+        return a, info
+    full = points
+    if len(points) > MAX_POINTS:
+        pick = np.random.default_rng(seed).choice(len(points), MAX_POINTS, replace=False)
+        points = points[pick]
+        normals = None if normals is None else np.asarray(normals)[pick]
+    normals = None if normals is None else _unit(normals)
+    best = _score(a, points, seed)
+    for _ in range(rounds):
+        new = propose(a, points, normals, mirror=mirror, room=max_primitives - len(a), gap=gap, seed=seed)
+        if len(new) == 0:
+            break
+        cand = settle(a, new, points, normals, mirror=mirror, tolerance=tolerance, seed=seed)
+        s = _score(cand, points, seed)
+        if not s < best * (1.0 - MIN_GAIN):
+            break
+        a, best = cand, s
+        info["rounds"] += 1
+    skip = 0  # after a failed replacement the next worst primitive is tried
+    for _ in range(replace):
+        cand = replace_worst(a, points, normals, skip, mirror=mirror, max_primitives=max_primitives, gap=gap,
+                             tolerance=tolerance, seed=seed)
+        if cand is None:
+            break
+        s = _score(cand, points, seed)
+        if s < best * (1.0 - MIN_GAIN):
+            a, best, skip = cand, s, 0
+            info["rounds"] += 1
+        else:
+            skip += 1
+    info["added"] = len(a) - len(assembly)
+    if info["rounds"]:
+        info["score"] = (start, _score(a, full, seed))
+    return a, info
+
+
+def replace_worst(a: Assembly, points, normals=None, skip=0, *, mirror=None, max_primitives=MAX_PRIMITIVES,
+                  gap=GAP, tolerance=TOLERANCE, seed=0):
+    """``a`` with its worst primitive (with a mirror: its mirror group) rebuilt by completion,
+    or None when there is no such primitive or nothing to rebuild.
+
+    Worst: of the primitives whose outer surface lies on average farther than ``gap``
+    from the input, the one adding most to the union -> input side of the score, ``skip``
+    of them passed over.
+    """
+    total, mean = surface_excess(a, points, seed)
+    bad = np.flatnonzero(mean > gap)
+    if len(a) < 2 or len(bad) <= skip:
+        return None
+    i = int(bad[np.argsort(-total[bad], kind="stable")][skip])
+    j = -1 if mirror is None else int(mirror_partners(a, mirror)[i])
+    rest = a.subset(np.setdiff1d(np.arange(len(a)), [i, j]))
+    new = propose(rest, points, normals, mirror=mirror, room=max_primitives - len(rest), gap=gap, seed=seed)
+    if len(new) == 0:
+        return None
+    return settle(rest, new, points, normals, mirror=mirror, tolerance=tolerance, seed=seed)
+
+
+def surface_excess(a: Assembly, points, seed=0):
+    """Per primitive: its outer surface's area-weighted distance to the input, summed (its share
+    of the union -> input score, unnormalized) and averaged.  -> (n,), (n,)"""
+    ev = evaluate(a, Layout.of(a.kinds, seed), points)
+    w = ev.weight * ev.outer
+    total = np.bincount(ev.owner, weights=w * ev.nn_dist, minlength=len(a))
+    area = np.bincount(ev.owner, weights=w, minlength=len(a))
+    return total, total / np.maximum(area, 1e-300)
+
+
+# ----------------------------------------------------------------------------- proposals
+def uncovered(assembly: Assembly, points, gap=GAP):
+    """(m,) bool: points farther than ``gap`` outside every primitive."""
+    if len(assembly) == 0:
+        return np.ones(len(points), dtype=bool)
+    return signed_distance(assembly, points, exact=False).min(1) > gap  # row minima are exact
+
+
+def voxel_clusters(points, voxel=VOXEL):
+    """Connected components of the occupied voxels (26-neighbourhood).  -> labels (m,) int, 0..k-1."""
+    if len(points) == 0:
+        return np.zeros(0, dtype=np.int64)
+    cell = np.floor(np.asarray(points) / voxel).astype(np.int64)
+    cell -= cell.min(0) - 1  # >= 1, so neighbours at -1 stay >= 0
+    span = cell.max(0) + 2
+    code = (cell[:, 0] * span[1] + cell[:, 1]) * span[2] + cell[:, 2]
+    keys, inverse = np.unique(code, return_inverse=True)  # keys sorted
+    inverse = inverse.reshape(-1)
+    a, b = [], []
+    for dx, dy, dz in _HALF_NEIGHBOURS:
+        nb = keys + (dx * span[1] + dy) * span[2] + dz
+        pos = np.minimum(np.searchsorted(keys, nb), len(keys) - 1)
+        hit = keys[pos] == nb
+        a.append(np.flatnonzero(hit)), b.append(pos[hit])
+    a, b = np.concatenate(a), np.concatenate(b)
+    label = np.arange(len(keys))
+    while True:  # min-label propagation with pointer jumping
+        new = label.copy()
+        np.minimum.at(new, a, label[b])
+        np.minimum.at(new, b, label[a])
+        new = new[new]
+        if np.array_equal(new, label):
+            break
+        label = new
+    return np.unique(label, return_inverse=True)[1].reshape(-1)[inverse]
+
+
+_HALF_NEIGHBOURS = [(dx, dy, dz) for dx in (-1, 0, 1) for dy in (-1, 0, 1) for dz in (-1, 0, 1)
+                    if (dx, dy, dz) > (0, 0, 0)]  # 13 offsets: each neighbour pair once
+
+
+def propose(assembly: Assembly, points, normals=None, *, mirror=None, room=MAX_PRIMITIVES, gap=GAP, seed=0):
+    """New primitives for the uncovered clusters, largest first, at most ``room`` of them.
+
+    With a mirror the proposal is exactly symmetric on its own (pairs and self-symmetric
+    primitives).  -> Assembly
+    """
+    far = uncovered(assembly, points, gap)
+    min_size = max(MIN_CLUSTER_POINTS, MIN_CLUSTER * len(points))
+    if room <= 0 or far.sum() < min_size:
+        return Assembly()
+    p = points[far]
+    n = None if normals is None else normals[far]
+    if mirror is not None:
+        p = np.concatenate([p, mirror.reflect(p)])
+        n = None if n is None else np.concatenate([n, n - 2.0 * (n @ mirror.normal)[:, None] * mirror.normal])
+    labels = voxel_clusters(p)
+    sizes = np.bincount(labels)
+    parts, used = [], 0
+    for c in np.argsort(-sizes, kind="stable"):
+        if sizes[c] < min_size:
+            break
+        rows = np.flatnonzero(labels == c)
+        if mirror is not None and p[rows].mean(0) @ mirror.normal - mirror.offset < -0.25 * VOXEL:
+            continue  # the mirror image of a cluster on the positive side
+        part = fit_cluster(p[rows], None if n is None else n[rows], seed=seed)
+        if mirror is not None:
+            part = symmetrize(part, mirror)
+        if used + len(part) > room:
+            continue
+        parts.append(part)
+        used += len(part)
+    return Assembly.concatenate(parts)
+
+
+# ----------------------------------------------------------------------------- fitting
+def fit_cluster(points, normals=None, depth=SPLIT_DEPTH, seed=0) -> Assembly:
+    """One primitive fitted to a cluster, or (when that fits poorly) primitives for its 2-means
+    halves, recursively, if together they fit clearly better."""
+    if len(points) > FIT_POINTS:
+        pick = np.random.default_rng(seed).choice(len(points), FIT_POINTS, replace=False)
+        points, normals = points[pick], None if normals is None else normals[pick]
+    single, fit = fit_primitive(points, normals, *initial_guesses(points, seed), seed)
+    if depth <= 0 or fit <= SPLIT_FLOOR or len(points) < 2 * MIN_CLUSTER_POINTS:
+        return single
+    half = two_means(points)
+    if min(half.sum(), (~half).sum()) < MIN_CLUSTER_POINTS:
+        return single
+    kids = Assembly.concatenate([
+        fit_cluster(points[h], None if normals is None else normals[h], depth - 1, seed) for h in (half, ~half)])
+    return kids if _score(kids, points, seed) < SPLIT_GAIN * fit else single
+
+
+def fit_primitive(points, normals, guesses, raw, seed=0):
+    """The best single primitive from the starting guesses.  -> (Assembly of one, its score)
+
+    The box and the better of the other two (if it starts no worse than the box) take a few
+    LM steps on the cluster alone; the box is kept unless the other kind ends clearly better.
+    """
+    fit = optimize(guesses[0], points, normals, FIT_STEPS, seed)
+    j = 1 + int(np.argmin(raw[1:]))
+    if raw[j] <= raw[0]:
+        other = optimize(guesses[j], points, normals, FIT_STEPS, seed)
+        if other[1] < KIND_GAIN * fit[1]:
+            return other
+    return fit
+
+
+def initial_guesses(points, seed=0):
+    """A box, a cylinder and an ellipsoid from a cluster's oriented bounding box (the cylinder
+    along the axis whose cross-section is the roundest) and their scores on it.  -> list, list"""
+    centre, R, half = oriented_box(points)
+    euler = matrix_to_euler(R)
+    k = int(np.argmin([abs(np.log(half[(j + 1) % 3] / half[(j + 2) % 3])) for j in range(3)]))
+    perm = [(k + 1) % 3, (k + 2) % 3, k]  # cyclic column order keeps det +1; axis k becomes local z
+    guesses = [Assembly([CUBOID], [centre], [euler], [half]),
+               Assembly([CYLINDER], [centre], [matrix_to_euler(R[:, perm])], [half[perm]]),
+               Assembly([ELLIPSOID], [centre], [euler], [half])]
+    return guesses, [_score(g, points, seed) for g in guesses]
+
+
+def oriented_box(points, turns=ORIENT_TURNS):
+    """A cluster's robust, nearly minimal-volume oriented bounding box.
+
+    Starts from the principal axes (largest spread first), then turns about each axis in
+    turn to the angle (of ``turns`` in [0, 90) degrees) with the smallest box, twice: the
+    principal axes of a square slab or of an L are arbitrary or diagonal, the box's are not.
+    Extents are percentiles of the projections (outliers), at least ``MIN_HALF``.
+    -> centre (3,), proper rotation (3, 3) (columns: the box's axes), half-extents (3,)
+    """
+    c = points.mean(0)
+    _, vecs = np.linalg.eigh(np.cov((points - c).T) if len(points) > 1 else np.eye(3))
+    R = vecs[:, ::-1].copy()
+    if np.linalg.det(R) < 0:
+        R[:, 2] = -R[:, 2]
+    angles = np.arange(turns) * (0.5 * np.pi / turns)
+    cos, sin = np.cos(angles), np.sin(angles)
+    for _ in range(2):
+        for k in range(3):
+            i, j = (k + 1) % 3, (k + 2) % 3
+            turned = np.repeat(R[None], turns, 0)  # (t, 3, 3): rotate columns i, j about column k
+            turned[:, :, i] = cos[:, None] * R[:, i] + sin[:, None] * R[:, j]
+            turned[:, :, j] = -sin[:, None] * R[:, i] + cos[:, None] * R[:, j]
+            u = np.einsum("md,tde->tme", points - c, turned)  # (t, m, 3)
+            lo, hi = np.percentile(u, [PERCENTILE, 100.0 - PERCENTILE], axis=1)  # (t, 3) each
+            volume = np.prod(np.maximum(hi - lo, 2.0 * MIN_HALF), axis=1)
+            R = turned[int(np.argmin(volume))]
+    u = (points - c) @ R
+    lo, hi = np.percentile(u, [PERCENTILE, 100.0 - PERCENTILE], axis=0)
+    return c + R @ ((lo + hi) / 2.0), R, np.maximum((hi - lo) / 2.0, MIN_HALF)
+
+
+def two_means(points, steps=_KMEANS_STEPS):
+    """(m,) bool: a 2-means split of a cluster, started at the median of its principal axis."""
+    c = points.mean(0)
+    _, vecs = np.linalg.eigh(np.cov((points - c).T))
+    t = (points - c) @ vecs[:, -1]
+    side = t > np.median(t)
+    for _ in range(steps):
+        if side.all() or not side.any():
+            break
+        m1, m0 = points[side].mean(0), points[~side].mean(0)
+        new = ((points - m1) ** 2).sum(1) < ((points - m0) ** 2).sum(1)
+        if np.array_equal(new, side):
+            break
+        side = new
+    return side
+
+
+# ----------------------------------------------------------------------------- settling
+def settle(a: Assembly, new: Assembly, points, normals=None, *, mirror=None, tolerance=TOLERANCE, seed=0):
+    """``a`` plus ``new``, a few LM steps on all, then pruning within ``tolerance``.
+
+    Without a mirror any primitive may be pruned (old ones the new ones made useless too);
+    with one, the new primitives' mirror groups are (single primitives would break pairs).
+    """
+    cand = Assembly.concatenate([a, new])
+    keep = None if mirror is None else (mirror, mirror_partners(cand, mirror))
+    cand, s = optimize(cand, points, normals, SETTLE_STEPS, seed, keep)
+    if len(cand) < 2:
+        return canonicalize(cand)
+    if mirror is None:
+        cand, _ = prune_primitives(cand, points, s + tolerance, seed)
+    else:
+        partner = np.where(keep[1] >= 0, keep[1], np.arange(len(cand)))  # unpaired: alone
+        groups = sorted({tuple(sorted({i, int(partner[i])})) for i in range(len(a), len(cand))})
+        cand = prune_groups(cand, points, groups, s + tolerance, seed)
+    return canonicalize(cand)
+
+
+def prune_groups(a: Assembly, points, groups, budget, seed=0):
+    """Greedily drop whole groups (index tuples) while the score stays <= budget.  -> Assembly"""
+    layout = Layout.of(a.kinds, seed)
+    ev = evaluate(a, layout, points, all_samples=True)
+    alive = list(range(len(a)))
+    groups = list(groups)
+    while groups:
+        trials = []
+        for g in groups:
+            if len(alive) - len(g) < 1:
+                continue
+            e, lay = ev, layout
+            for pos in sorted((alive.index(i) for i in g), reverse=True):
+                e, lay = drop(e, lay, pos)
+            trials.append((e.score, g, e, lay))
+        if not trials:
+            break
+        sc, g, e, lay = min(trials, key=lambda t: t[0])
+        if not sc <= budget:
+            break
+        ev, layout = e, lay
+        alive = [i for i in alive if i not in g]
+        groups.remove(g)
+    return a.subset(alive)
+
+
+def _score(a: Assembly, points, seed=0):
+    """fit.score with the quadrature layouts cached (completion scores many small assemblies)."""
+    if len(a) == 0:
+        return float("inf")
+    return evaluate(a, _layout(tuple(int(k) for k in a.kinds), seed), points).score
+
+
+@lru_cache(maxsize=128)
+def _layout(kinds, seed):
+    layout = Layout.of(np.array(kinds, dtype=np.int64), seed)
+    for v in vars(layout).values():
+        v.flags.writeable = False  # shared between calls
+    return layout
+
+
+def _unit(v):
+    v = np.asarray(v, dtype=np.float64).reshape(-1, 3)
+    return v / np.maximum(np.linalg.norm(v, axis=1, keepdims=True), 1e-12)

@@ -1,0 +1,203 @@
+"""Coverage completion: missing parts come back, never worse, mirror pairs exact, size limit kept.
+
+    .venv/bin/python -m pytest -q tests/test_complete.py
+"""
+import numpy as np
+import pytest
+
+from primitive_anything_addon.core.complete import (GAP, complete, fit_cluster, oriented_box, uncovered,
+                                                    voxel_clusters)
+from primitive_anything_addon.core.fit import nearest, score
+from primitive_anything_addon.core.postprocess import postprocess
+from primitive_anything_addon.core.primitives import Assembly, euler_to_matrix
+from primitive_anything_addon.core.sampling import sample_union_surface
+from primitive_anything_addon.core.symmetry import Mirror, asymmetry
+
+X_PLANE = Mirror(np.array([1.0, 0.0, 0.0]), 0.0)
+
+
+def chair():
+    """Seat, back, legs 2..5 at (+-0.3, +-0.3); symmetric about x = 0 (legs 2 <-> 4, 3 <-> 5)."""
+    legs = [[x, y, -0.4] for x in (0.3, -0.3) for y in (0.3, -0.3)]
+    return Assembly([0, 0] + [0] * 4, [[0, 0, 0], [0, -0.35, 0.4]] + legs, np.zeros((6, 3)),
+                    [[0.4, 0.4, 0.05], [0.4, 0.05, 0.35]] + [[0.04, 0.04, 0.35]] * 4)
+
+
+def five_boxes():
+    """A slab, a wall, a post, a fin and a cap: one connected, U-shaped input."""
+    return Assembly([0] * 5, [[0, 0, -0.5], [-0.5, 0, 0], [0.5, 0, 0.1], [0, 0.4, 0.3], [0, -0.3, 0.5]],
+                    np.zeros((5, 3)),
+                    [[0.6, 0.3, 0.08], [0.08, 0.3, 0.4], [0.1, 0.1, 0.5], [0.3, 0.05, 0.2], [0.2, 0.2, 0.1]])
+
+
+def lamp():
+    return Assembly([1, 1, 2, 0], [[0, 0, -0.55], [0, 0, -0.1], [0, 0, 0.45], [0.2, 0, 0.1]],
+                    [[0, 0, 0], [0, 0, 0], [0, 0, 0], [0, 0.5, 0.3]],
+                    [[0.3, 0.25, 0.04], [0.05, 0.05, 0.45], [0.3, 0.3, 0.2], [0.15, 0.05, 0.02]])
+
+
+def scattered(n=10, seed=1):
+    rng = np.random.default_rng(seed)
+    rot = rng.normal(0, 0.4, (n, 3)) * (rng.random((n, 1)) < 0.5)
+    return Assembly(rng.choice(3, n, p=[0.7, 0.2, 0.1]), rng.uniform(-0.55, 0.55, (n, 3)), rot,
+                    rng.uniform(0.04, 0.2, (n, 3)))
+
+
+def cloud(a, count=2048, seed=7):
+    p, n, _ = sample_union_surface(a, count, seed)
+    return p, n
+
+
+def chamfer(a, ref, count=4000, seed=11):
+    """Independent check: the metric's sampling (random, outer surface of the union)."""
+    p, _, _ = sample_union_surface(a, count, seed)
+    return nearest(ref, p)[1].mean() + nearest(p, ref)[1].mean()
+
+
+def test_missing_leg_comes_back():
+    truth = chair()
+    pts, nrm = cloud(truth)
+    ref = cloud(truth, 4000, 8)[0]
+    start = truth.subset([0, 1, 2, 3, 4])  # leg 5 at (-0.3, -0.3) missing
+    out, info = complete(start, pts, nrm)
+    ideal, before, after = chamfer(truth, ref), chamfer(start, ref), chamfer(out, ref)
+    assert after - ideal < 0.2 * (before - ideal), (before, after, ideal)
+    assert info["rounds"] >= 1 and info["score"][1] < 0.6 * info["score"][0]
+    leg = np.array([-0.3, -0.3, -0.4])
+    assert np.linalg.norm(out.translation - leg, axis=1).min() < 0.05
+    assert uncovered(out, pts).mean() < 0.01
+
+
+def test_postprocess_completes_the_chair_and_keeps_it_symmetric():
+    truth = chair()
+    pts, nrm = cloud(truth)
+    ref = cloud(truth, 4000, 8)[0]
+    start = truth.subset([0, 1, 2, 4])  # both back legs: symmetrizing cannot bring them back
+    out, info = postprocess(start, pts, nrm)
+    off, _ = postprocess(start, pts, nrm, complete=False)
+    assert info["mirror"] is not None and info["completed"] == 2
+    plane = Mirror(np.array(info["mirror"]["normal"]), info["mirror"]["offset"])
+    assert asymmetry(out, plane) < 1e-9
+    assert chamfer(out, ref) < chamfer(off, ref) - 0.005
+    assert info["score"][1] <= score(off, pts)
+
+
+def test_almost_empty_start_recovers_most_of_the_object():
+    truth = five_boxes()
+    pts, nrm = cloud(truth, 4096)
+    ref = cloud(truth, 4000, 8)[0]
+    tiny = Assembly([0], [[0, 0, 0]], [[0, 0, 0]], [[0.02, 0.02, 0.02]])
+    out, info = complete(tiny, pts, nrm)
+    ideal = chamfer(truth, ref)
+    assert chamfer(out, ref) < ideal + 0.015, (chamfer(out, ref), ideal)
+    assert uncovered(out, pts).mean() < 0.03
+    assert 5 <= len(out) <= 10
+
+
+CASES = {"chair": chair(), "lamp": lamp(), "scattered": scattered(), "five": five_boxes()}
+
+
+@pytest.mark.parametrize("name", CASES)
+def test_never_worse(name):
+    truth = CASES[name]
+    pts, nrm = cloud(truth, 1024)
+    rng = np.random.default_rng(3)
+    starts = [truth, truth.subset(np.arange(0, len(truth), 2)),
+              Assembly(truth.kinds, truth.translation + rng.normal(0, 0.05, (len(truth), 3)), truth.rotation,
+                       truth.scale * np.exp(rng.normal(0, 0.2, (len(truth), 3))))]
+    for start in starts:
+        out, info = complete(start, pts, nrm)
+        assert info["score"][1] <= info["score"][0] + 1e-12
+        assert score(out, pts) <= score(start, pts) + 1e-12
+        with_c, i1 = postprocess(start, pts, nrm)
+        without, i0 = postprocess(start, pts, nrm, complete=False)
+        assert i1["score"][1] <= i0["score"][1] + 1e-12
+
+
+def test_good_fit_is_left_alone():
+    truth = chair()
+    pts, nrm = cloud(truth)
+    out, info = complete(truth, pts, nrm)
+    assert info["rounds"] == 0 and len(out) == len(truth)
+
+
+def test_mirrored_completion_is_exact():
+    truth = chair()
+    pts, nrm = cloud(truth)
+    start = truth.subset([0, 1, 2, 4])  # the back legs (y = -0.3), a mirror pair, are missing
+    assert asymmetry(start, X_PLANE) < 1e-12
+    out, info = complete(start, pts, nrm, mirror=X_PLANE)
+    assert asymmetry(out, X_PLANE) < 1e-9
+    assert info["added"] == 2
+    for leg in ([0.3, -0.3, -0.4], [-0.3, -0.3, -0.4]):
+        assert np.linalg.norm(out.translation - leg, axis=1).min() < 0.05
+
+
+def test_mirrored_completion_across_the_plane():
+    """A missing part straddling the plane comes back as one self-symmetric primitive."""
+    truth = chair()
+    pts, nrm = cloud(truth)
+    start = truth.subset([0, 2, 3, 4, 5])  # no back
+    out, info = complete(start, pts, nrm, mirror=X_PLANE)
+    assert asymmetry(out, X_PLANE) < 1e-9
+    assert info["added"] == 1
+    assert np.linalg.norm(out.translation - [0, -0.35, 0.4], axis=1).min() < 0.05
+
+
+def test_respects_max_primitives():
+    truth = five_boxes()
+    pts, nrm = cloud(truth)
+    tiny = Assembly([0], [[0, 0, 0]], [[0, 0, 0]], [[0.02, 0.02, 0.02]])
+    for limit in (1, 3):
+        out, _ = complete(tiny, pts, nrm, max_primitives=limit)
+        assert len(out) <= limit
+    full, info = complete(truth.subset([0, 1, 2]), pts, nrm, max_primitives=3)
+    assert len(full) <= 3
+    out, info = postprocess(tiny, pts, nrm, max_primitives=2, symmetry=False)
+    assert len(out) <= 2
+
+
+def test_empty_inputs():
+    pts, nrm = cloud(chair(), 1024)
+    out, info = complete(Assembly(), pts, nrm)
+    assert len(out) >= 4 and np.isfinite(info["score"][1])
+    out, info = complete(chair(), np.zeros((0, 3)))
+    assert len(out) == 6 and info["rounds"] == 0
+
+
+def test_voxel_clusters():
+    rng = np.random.default_rng(0)
+    blob = rng.normal(0, 0.02, (50, 3))
+    labels = voxel_clusters(np.concatenate([blob, blob + [0.5, 0, 0]]))
+    assert len(np.unique(labels)) == 2 and len(np.unique(labels[:50])) == 1
+    chain = np.arange(20)[:, None] * np.array([[0.04, 0.04, 0.04]])  # diagonal neighbours only
+    assert len(np.unique(voxel_clusters(chain))) == 1
+    assert len(voxel_clusters(np.zeros((0, 3)))) == 0
+
+
+def test_oriented_box_of_a_turned_square_slab():
+    """The principal axes of a square are arbitrary; the box still lines up with the slab."""
+    slab = Assembly([0], [[0.1, 0.2, 0.0]], [[0, 0, np.radians(30)]], [[0.4, 0.4, 0.05]])
+    pts, _ = cloud(slab, 1024)
+    centre, R, half = oriented_box(pts)
+    assert np.allclose(np.sort(half), [0.05, 0.4, 0.4], atol=0.03)
+    assert np.allclose(centre, [0.1, 0.2, 0.0], atol=0.02)
+    assert np.abs(R.T @ euler_to_matrix([0, 0, np.radians(30)])).max(0).min() > np.cos(np.radians(5))
+
+
+def test_an_l_shape_is_split():
+    ell = Assembly([0, 0], [[0, 0, -0.35], [-0.35, 0, 0.05]], np.zeros((2, 3)), [[0.4, 0.1, 0.05], [0.05, 0.1, 0.35]])
+    pts, nrm = cloud(ell, 1024)
+    parts = fit_cluster(pts, nrm)
+    assert 2 <= len(parts) <= 4
+    assert score(parts, pts) < GAP
+
+
+def test_pipeline_and_cli_switch():
+    from primitive_anything_addon.cli import _settings, build_parser
+    from primitive_anything_addon.core.pipeline import Settings
+
+    assert Settings().complete is True
+    assert _settings(build_parser().parse_args(["abstract", "x.obj", "--no-complete"])).complete is False
+    assert _settings(build_parser().parse_args(["abstract", "x.obj"])).complete is True
+
