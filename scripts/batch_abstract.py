@@ -49,6 +49,7 @@ def parse_args(argv):
     ap.add_argument("--no-refine", dest="refine", action="store_false", default=None)
     ap.add_argument("--no-symmetry", dest="symmetry", action="store_false", default=None)
     ap.add_argument("--no-snap", dest="snap", action="store_false", default=None, help="keep small gaps")
+    ap.add_argument("--no-complete", dest="complete", action="store_false", default=None, help="do not add primitives for missed parts")
     ap.add_argument("--no-parent", dest="parent_to_source", action="store_false", default=None)
     ap.add_argument("--hide-source", action="store_true", default=None)
     ap.add_argument("--color-per-primitive", action="store_true", default=None)
@@ -91,7 +92,7 @@ def pick_objects(scene, names):
 
 def operator_kwargs(args):
     names = ("seed", "n_points", "max_primitives", "quality", "temperature", "top_k", "top_p",
-             "refine_strength", "refine", "symmetry", "snap", "parent_to_source", "hide_source", "color_per_primitive")
+             "refine_strength", "refine", "symmetry", "snap", "complete", "parent_to_source", "hide_source", "color_per_primitive")
     return {n: getattr(args, n) for n in names if getattr(args, n) is not None}
 
 

@@ -58,6 +58,9 @@ def setting_properties(options):
         "snap": BoolProperty(
             name="Close Gaps", default=True, options=options,
             description="Close small gaps between primitives that nearly touch"),
+        "complete": BoolProperty(
+            name="Fill Missed Parts", default=True, options=options,
+            description="Add primitives where the surface is left uncovered (needs Refine)"),
         # Output.
         "parent_to_source": BoolProperty(
             name="Parent to Source", default=True, options=options,
@@ -116,6 +119,7 @@ def core_settings(src):
         n_points=src.n_points, seed=src.seed, temperature=src.temperature, top_k=src.top_k,
         top_p=src.top_p, max_primitives=src.max_primitives, quality=src.quality,
         refine=src.refine, refine_strength=src.refine_strength, symmetry=src.symmetry, snap=src.snap,
+        complete=src.complete,
     )
 
 

@@ -28,6 +28,9 @@ def draw_model(layout, s):
     sub.prop(s, "refine_strength")
     layout.prop(s, "symmetry")
     layout.prop(s, "snap")
+    sub = layout.row()
+    sub.active = s.refine
+    sub.prop(s, "complete")
 
 
 def draw_output(layout, s):
