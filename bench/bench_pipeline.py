@@ -130,13 +130,16 @@ def table(rows, keys, methods):
 
 
 def averages(rows, keys, methods):
-    lines = ["| method | " + " | ".join(SHORT.get(k, k) for k in keys) + " | primitives | time (s) |",
-             "|" + "---|" * (len(keys) + 3)]
+    counted = all("count_within_30" in r[m] for _, r in rows for m in methods)
+    extra = " count within 30% |" if counted else ""
+    lines = ["| method | " + " | ".join(SHORT.get(k, k) for k in keys) + " | primitives |" + extra + " time mean / median (s) |",
+             "|" + "---|" * (len(keys) + 3 + bool(counted))]
     for m in methods:
         vals = [np.mean([r[m][k] for _, r in rows if k in r[m]]) for k in keys]
         prim = np.mean([r[m]["primitives"] for _, r in rows])
-        sec = np.mean([r[m]["seconds"] for _, r in rows])
-        lines.append(f"| {m} | " + " | ".join(fmt(v) for v in vals) + f" | {prim:.1f} | {sec:.2f} |")
+        sec = [r[m]["seconds"] for _, r in rows]
+        share = f" {100 * np.mean([r[m]['count_within_30'] for _, r in rows]):.0f}% |" if counted else ""
+        lines.append(f"| {m} | " + " | ".join(fmt(v) for v in vals) + f" | {prim:.1f} |{share} {np.mean(sec):.2f} / {np.median(sec):.2f} |")
     return "\n".join(lines)
 
 
@@ -151,7 +154,8 @@ def write_report(out, rows, source, settings, keys, device):
         "points of the input mesh: CD (Chamfer, both directions summed), EMD (1,000 points), HD (Hausdorff),",
         "IoU (surface voxels, 32^3); lower is better except IoU, RI, SC. With 10k samples a perfect answer",
         "scores CD ~ 0.02 (sampling floor). Time: model = sampling + decoding; refined = model + post-processing",
-        "(refinement, symmetry, snapping); box = fitting the box.",
+        "(refinement, symmetry, coverage completion, snapping); box = fitting the box. Count within 30%: share of",
+        "objects whose primitive count is within 30% of the true count.",
         "",
         "## Averages",
         "",
@@ -170,6 +174,39 @@ def write_report(out, rows, source, settings, keys, device):
 
 
 # ----------------------------------------------------------------------------- main
+def evaluate(item, args):
+    """Score every method on one input; returns (name, {method: scores})."""
+    from primitive_anything_addon.core.engine import load_model
+
+    name, v, f, truth = item
+    model = load_model(args.weights)  # cached per process
+    settings = pipeline.Settings(n_points=args.points, seed=args.seed)
+    v, f = pipeline.check_mesh(v, f)
+    M = normalize.normalization_matrix(v[np.unique(f)])
+    vm = normalize.apply(M, v)
+    ref, ref_normals = metrics.visible_surface_points(vm, f, metrics.N_SAMPLES, seed=args.seed)
+    tp = tl = None
+    if truth is not None:
+        tp, _, tl = sample_union_surface(truth.transformed(M), metrics.N_SAMPLES, args.seed)
+    res, results = run_methods(v, f, settings, model, ref)
+    by_method = {}
+    for m, (a, sec) in results.items():
+        by_method[m] = {**scores(a, ref, tp, tl, args.seed), "primitives": len(a), "seconds": sec}
+        if truth is not None:  # the issue's target: a count within 30% of the truth
+            by_method[m]["count_within_30"] = float(abs(len(a) - len(truth)) <= 0.3 * len(truth))
+            by_method[m]["true_primitives"] = len(truth)
+    print(name, " ".join(f"{m}: CD {r['chamfer']:.4f} IoU {r['voxel_iou']:.3f} n={r['primitives']} "
+                         f"{r['seconds']:.1f}s" for m, r in by_method.items()), flush=True)
+    if not args.no_images:
+        picture(os.path.join(args.out, "images", f"{name}.png"), ref, ref_normals,
+                [results["model"][0], results["refined"][0]])
+    return name, by_method
+
+
+def _evaluate_star(work):
+    return evaluate(*work)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--meshes", help="folder of meshes (default: synthetic held-out corpus objects)")
@@ -179,37 +216,25 @@ def main(argv=None):
     ap.add_argument("--points", type=int, default=pipeline.Settings.n_points)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--no-images", action="store_true")
+    ap.add_argument("--jobs", type=int, default=1, help="inputs scored in parallel processes (times are per process)")
     args = ap.parse_args(argv)
-
-    from primitive_anything_addon.core.engine import load_model
-
-    model = load_model(args.weights)
     settings = pipeline.Settings(n_points=args.points, seed=args.seed)
     os.makedirs(os.path.join(args.out, "images"), exist_ok=True)
-    inputs = mesh_inputs(args.meshes) if args.meshes else synthetic_inputs(args.count)
+    inputs = list(mesh_inputs(args.meshes) if args.meshes else synthetic_inputs(args.count))
     source = f"meshes in `{args.meshes}`" if args.meshes else \
         f"{args.count} synthetic objects (training.corpus.make_sample, seeds {TEST_SEED}..)"
     keys = SHAPE_KEYS if args.meshes else SHAPE_KEYS + SEG_KEYS
-    rows = []
-    for name, v, f, truth in inputs:
-        v, f = pipeline.check_mesh(v, f)
-        M = normalize.normalization_matrix(v[np.unique(f)])
-        vm = normalize.apply(M, v)
-        ref, ref_normals = metrics.visible_surface_points(vm, f, metrics.N_SAMPLES, seed=args.seed)
-        tp = tl = None
-        if truth is not None:
-            tp, _, tl = sample_union_surface(truth.transformed(M), metrics.N_SAMPLES, args.seed)
-        res, results = run_methods(v, f, settings, model, ref)
-        by_method = {}
-        for m, (a, sec) in results.items():
-            by_method[m] = {**scores(a, ref, tp, tl, args.seed), "primitives": len(a), "seconds": sec}
-        rows.append((name, by_method))
-        print(name, " ".join(f"{m}: CD {r['chamfer']:.4f} IoU {r['voxel_iou']:.3f} n={r['primitives']} "
-                             f"{r['seconds']:.1f}s" for m, r in by_method.items()), flush=True)
-        if not args.no_images:
-            picture(os.path.join(args.out, "images", f"{name}.png"), ref, ref_normals,
-                    [results["model"][0], results["refined"][0]])
-    device = f"{os.cpu_count()} CPU cores, NumPy inference"
+    if args.jobs > 1:
+        os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # one core per process, fair timings
+    work = [(item, args) for item in inputs]
+    if args.jobs > 1:
+        from concurrent.futures import ProcessPoolExecutor
+
+        with ProcessPoolExecutor(args.jobs) as pool:
+            rows = list(pool.map(_evaluate_star, work, chunksize=1))
+    else:
+        rows = [evaluate(*w) for w in work]
+    device = f"{os.cpu_count()} CPU cores, NumPy inference, {args.jobs} process(es)"
     write_report(args.out, rows, source, settings, keys, device)
     with open(os.path.join(args.out, "results.json"), "w", encoding="utf-8") as fh:
         json.dump({name: r for name, r in rows}, fh, indent=1)
