@@ -201,3 +201,15 @@ def test_pipeline_and_cli_switch():
     assert _settings(build_parser().parse_args(["abstract", "x.obj", "--no-complete"])).complete is False
     assert _settings(build_parser().parse_args(["abstract", "x.obj"])).complete is True
 
+
+
+def test_symmetrizing_keeps_max_primitives():
+    """Mirror images added by symmetrize must not take the result over the user's limit
+    (they did, and then completion had no room left: a chair stayed 69 specks)."""
+    truth = chair()
+    pts, nrm = cloud(truth)
+    one_side = truth.subset([0, 1, 2, 3])  # seat, back and the two legs at x = +0.3
+    out, info = postprocess(one_side, pts, nrm, max_primitives=4, complete=False)
+    assert len(out) <= 4
+    out, info = postprocess(one_side, pts, nrm, max_primitives=6)
+    assert len(out) <= 6 and info["mirror"] is not None

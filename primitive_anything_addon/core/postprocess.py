@@ -7,7 +7,8 @@
 2. ``refine`` (with pruning and merging) fits the decoded primitives to the points;
 3. with a plane: ``symmetrize`` pairs the primitives, then ``refine(mirror=plane)`` polishes
    while keeping the pairs exact.  The symmetric answer is kept unless it fits clearly
-   worse than the free one (then the plane was wrong for this abstraction);
+   worse than the free one (then the plane was wrong for this abstraction) or its added
+   mirror images take it over ``max_primitives``;
 4. ``complete`` adds primitives for parts of the input the assembly leaves uncovered
    (in mirror pairs when a plane is used), pruning what the additions make useless;
 5. ``snap_contacts`` closes the small gaps quantization leaves, mirror pairs kept exact.
@@ -37,7 +38,8 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
 
     points, normals : (m, 3) the input's outer-surface samples (normals may be None)
     complete : add primitives where the input is uncovered (part of refinement: needs refine)
-    max_primitives : completion adds primitives up to this many
+    max_primitives : the result never has more primitives than this (symmetrizing is given
+        up rather than exceed it; completion adds primitives up to it)
     returns (Assembly, info) with info = {"mirror": plane dict or None, "score": (before,
     after), "primitives": (before, after), "completed": primitives completion added (net)}
     """
@@ -49,13 +51,16 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
         a = refine_assembly(a, points, normals, strength, seed, prune, merge)
     if plane is not None and len(a):
         sym = symmetrize(a, plane)
-        if refine and len(points):
-            sym = refine_assembly(sym, points, normals, strength, seed, mirror=plane)
-        free, tied = score(a, points, seed), score(sym, points, seed)
-        if tied <= free * SYMMETRY_SLACK[0] + SYMMETRY_SLACK[1]:
-            a = sym
-        else:
+        if len(sym) > max_primitives:  # the added mirror images would break the size limit
             plane = None
+        else:
+            if refine and len(points):
+                sym = refine_assembly(sym, points, normals, strength, seed, mirror=plane)
+            free, tied = score(a, points, seed), score(sym, points, seed)
+            if tied <= free * SYMMETRY_SLACK[0] + SYMMETRY_SLACK[1]:
+                a = sym
+            else:
+                plane = None
     options = [a]  # without completion, then with it
     if complete and refine and len(points) and strength > 0:
         done, report = complete_assembly(a, points, normals, mirror=plane, max_primitives=max_primitives, seed=seed)
