@@ -66,3 +66,5 @@ def test_bad_settings_are_rejected(model):
     v, f = box_mesh()
     with pytest.raises(InputError, match="quality"):
         abstract_mesh(v, f, Settings(quality="nope"), model)
+    with pytest.raises(InputError, match="seed must be a whole number >= 0"):  # was numpy's "expected non-negative integer"
+        abstract_mesh(v, f, Settings(seed=-1), model)

@@ -65,6 +65,8 @@ class Settings:
             raise InputError("n_points must be between 256 and 200000")
         if not 1 <= self.max_primitives <= 144:
             raise InputError("max_primitives must be between 1 and 144")
+        if isinstance(self.seed, bool) or int(self.seed) != self.seed or self.seed < 0:
+            raise InputError(f"seed must be a whole number >= 0, not {self.seed!r}")
         if self.temperature < 0 or not 0 < self.top_p <= 1 or self.top_k < 0:
             raise InputError("temperature >= 0, top_k >= 0 and 0 < top_p <= 1 are required")
 
