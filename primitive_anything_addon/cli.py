@@ -4,6 +4,9 @@
     python -m primitive_anything_addon abstract meshes/ -o out/            # a folder, in parallel
     python -m primitive_anything_addon abstract a.obj b.ply -o out/ --up auto
 
+In a folder, outputs are named after the inputs (out/a.json, out/a.glb); inputs that share
+a stem keep their suffix (box.ply.json, box.stl.json) rather than overwrite each other.
+
 Up axis: the model works in Blender's Z-up world.  glTF is Y-up by specification and OBJ
 is Y-up by habit, so (like Blender's importers) those are turned Z-up first; PLY, STL and
 OFF are read as Z-up.  --up x|y|z overrides that, --up auto tries all three and keeps the
@@ -86,7 +89,8 @@ def abstract_file(path, settings, up="default", model=None):
 
 
 def _outputs(path, args, many):
-    stem = os.path.splitext(os.path.basename(path))[0]
+    name = os.path.basename(path)
+    stem = name if name in getattr(args, "keep_suffix", ()) else os.path.splitext(name)[0]
     if many:
         out_dir = args.output
         return (os.path.join(out_dir, stem + ".json"), os.path.join(out_dir, stem + ".glb") if args.glb is not False else None,
@@ -114,6 +118,9 @@ def run_one(path, args, many):
     try:
         json_path, glb_path, png_path = _outputs(path, args, many)
         assembly, result, axis, _ = abstract_file(path, _settings(args), args.up)
+        for out in (json_path, glb_path, png_path):
+            if out and os.path.dirname(out):
+                os.makedirs(os.path.dirname(out), exist_ok=True)
         meta = {"source": os.path.basename(path), "up_axis": axis, "seed": args.seed, "seconds": round(result.seconds, 3)}
         write_json(json_path, assembly, metadata=meta)
         if glb_path:
@@ -143,7 +150,7 @@ def build_parser():
     sub = ap.add_subparsers(dest="command", required=True)
     a = sub.add_parser("abstract", help="abstract mesh files (OBJ/PLY/STL/OFF/GLB) into primitives")
     a.add_argument("inputs", nargs="+", help="mesh files or folders")
-    a.add_argument("-o", "--output", help="JSON file (one input) or output folder (several)")
+    a.add_argument("-o", "--output", help="JSON file (one input) or output folder (several, or an existing folder / a path ending in /)")
     a.add_argument("--glb", nargs="?", const=True, default=None, help="also write the primitives as GLB (path for one input)")
     a.add_argument("--png", nargs="?", const=True, default=None, help="also write a picture: input beside result")
     a.add_argument("--up", choices=("default", "x", "y", "z", "auto"), default="default")
@@ -163,18 +170,65 @@ def build_parser():
     return ap
 
 
+def _is_folder(path):
+    return bool(path) and (os.path.isdir(path) or path.endswith(("/", os.sep)))
+
+
+def _same_stems(files):
+    """Names of inputs that share a stem (box.ply, box.stl): their outputs keep the suffix
+    (box.ply.json, box.stl.json) instead of overwriting each other's box.json."""
+    by_stem = {}
+    for path in files:
+        name = os.path.basename(path)
+        by_stem.setdefault(os.path.splitext(name)[0], set()).add(name)
+    return {name for names in by_stem.values() if len(names) > 1 for name in names}
+
+
+def _repeated(files):
+    """Input files named more than once: the same outputs, written twice."""
+    seen, again = set(), []
+    for path in files:
+        key = os.path.basename(path)
+        if key in seen:
+            again.append(path)
+        seen.add(key)
+    return again
+
+
+def _usage_error(args, files, many):
+    """A one-line problem with the command as a whole (before any file is read), or None."""
+    from .core.assembly_io import MESH_FORMATS
+
+    if many and not args.output:
+        return "several inputs need -o OUTPUT_FOLDER"
+    if many and os.path.exists(args.output) and not os.path.isdir(args.output):
+        return f"-o {args.output} is a file; several inputs need an output folder"
+    again = _repeated(files) if many else []
+    if again:
+        return f"two inputs are called {os.path.basename(again[0])}: their outputs would overwrite each other"
+    if isinstance(args.glb, str) and not many and os.path.splitext(args.glb)[1].lower() not in MESH_FORMATS:
+        return f"--glb {args.glb}: unknown mesh format (use {', '.join(MESH_FORMATS)})"
+    return None
+
+
 def main(argv=None):
     args = build_parser().parse_args(argv)
     files = expand_inputs(args.inputs)
     if not files:
         print("error: no mesh files found", file=sys.stderr)
         return 2
-    many = len(files) > 1 or any(os.path.isdir(i) for i in args.inputs)
+    many = len(files) > 1 or any(os.path.isdir(i) for i in args.inputs) or _is_folder(args.output)
+    problem = _usage_error(args, files, many)
+    if problem:
+        print(f"error: {problem}", file=sys.stderr)
+        return 2
     if many:
-        if not args.output:
-            print("error: several inputs need -o OUTPUT_FOLDER", file=sys.stderr)
+        args.keep_suffix = _same_stems(files)
+        try:
+            os.makedirs(args.output, exist_ok=True)
+        except OSError as exc:
+            print(f"error: cannot make the output folder {args.output} ({exc.strerror or exc})", file=sys.stderr)
             return 2
-        os.makedirs(args.output, exist_ok=True)
         args.glb = True if args.glb is None else args.glb
         args.png = False if args.png is None else args.png
     elif args.glb is True or args.png is True:
@@ -182,7 +236,7 @@ def main(argv=None):
         args.glb = stem + ".glb" if args.glb is True else args.glb
         args.png = stem + ".png" if args.png is True else args.png
     jobs = args.jobs or os.cpu_count() or 1
-    if many and jobs > 1:
+    if len(files) > 1 and jobs > 1:
         with ProcessPoolExecutor(min(jobs, len(files))) as pool:
             outcomes = list(pool.map(run_one, files, [args] * len(files), [many] * len(files)))
     else:

@@ -79,8 +79,10 @@ def test_folder_in_parallel_with_errors_reported(meshes, tiny_weights, tmp_path)
     out = tmp_path / "out"
     r = run_cli([str(meshes), "-o", str(out), "-j", "2"], tiny_weights)
     assert r.returncode == 1  # some inputs are bad
-    for good in ("box", "ball"):
+    # box.ply, box.stl and box.glb keep their suffix rather than race for out/box.json
+    for good in ("box.ply", "box.stl", "box.glb", "ball"):
         assert (out / f"{good}.json").exists() and (out / f"{good}.glb").exists()
+    assert not (out / "box.json").exists()
     errors = [line for line in r.stderr.splitlines() if ": error: " in line]
     assert len(errors) == 4, r.stderr
     assert "Traceback" not in r.stderr
@@ -110,3 +112,35 @@ def test_png_writes_a_picture(meshes, tiny_weights, tmp_path):
     assert r.returncode == 0, r.stderr
     data = png.read_bytes()
     assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 1024
+
+
+@pytest.mark.parametrize("extra, message", [
+    (["box.ply", "sub/box.ply"], "two inputs are called box.ply"),  # out/box.json twice, silently
+    (["box.ply", "ball.off", "-o", "FILE"], "is a file; several inputs need an output folder"),  # was a traceback
+    (["box.ply", "--glb", "x.fbx"], "unknown mesh format"),  # was found after the JSON was written
+])
+def test_command_problems_stop_before_any_work(meshes, tmp_path, capsys, extra, message):
+    (tmp_path / "FILE").write_text("")
+    (tmp_path / "sub").mkdir()
+    (tmp_path / "sub" / "box.ply").write_bytes((meshes / "box.ply").read_bytes())
+    args = [str(tmp_path / a) if a.startswith("sub/") else str(meshes / a) if a.endswith((".ply", ".off")) else a
+            for a in extra]
+    args = [str(tmp_path / a) if a in ("FILE", "x.fbx") else a for a in args]
+    if "-o" not in args:
+        args += ["-o", str(tmp_path / "out")]
+    assert cli.main(["abstract", *args]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and message in err[0], err
+    assert not (tmp_path / "out").exists()
+
+
+def test_outputs_go_into_new_folders(meshes, tiny_weights, tmp_path):
+    json_path, glb = tmp_path / "new" / "a" / "box.json", tmp_path / "other" / "box.glb"
+    r = run_cli([str(meshes / "box.ply"), "-o", str(json_path), "--glb", str(glb)], tiny_weights)
+    assert r.returncode == 0, r.stderr
+    assert json_path.exists() and glb.exists()
+    folder = tmp_path / "folder"
+    folder.mkdir()
+    r = run_cli([str(meshes / "box.ply"), "-o", str(folder)], tiny_weights)  # one input, -o an existing folder
+    assert r.returncode == 0, r.stderr
+    assert (folder / "box.json").exists() and (folder / "box.glb").exists()
