@@ -132,6 +132,8 @@ def run_one(path, args, many):
             render_comparison(png_path, result.points, result.normalized, normals=result.normals)
     except (CliError, InputError, WeightsError, OSError, ValueError) as exc:
         return False, f"{path}: error: {exc}"
+    except Exception as exc:  # a bug: still one line, and the other files of a batch go on
+        return False, f"{path}: error: internal error ({type(exc).__name__}: {exc})"
     return True, f"{path}: {len(assembly)} primitives in {time.perf_counter() - t0:.2f} s -> {json_path}"
 
 

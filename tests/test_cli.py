@@ -144,3 +144,13 @@ def test_outputs_go_into_new_folders(meshes, tiny_weights, tmp_path):
     r = run_cli([str(meshes / "box.ply"), "-o", str(folder)], tiny_weights)  # one input, -o an existing folder
     assert r.returncode == 0, r.stderr
     assert (folder / "box.json").exists() and (folder / "box.glb").exists()
+
+
+def test_an_unexpected_failure_is_one_line_and_the_batch_goes_on(meshes, tmp_path, monkeypatch):
+    def broken(path, *args, **kwargs):
+        raise KeyError("boom")
+
+    monkeypatch.setattr(cli, "abstract_file", broken)
+    args = cli.build_parser().parse_args(["abstract", str(meshes / "box.ply"), "-o", str(tmp_path / "x.json")])
+    ok, line = cli.run_one(str(meshes / "box.ply"), args, many=False)
+    assert not ok and line.endswith("error: internal error (KeyError: 'boom')")
