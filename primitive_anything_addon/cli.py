@@ -23,27 +23,17 @@ from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
+from .core.assembly_io import UP_TO_Z, up_to_z_matrix
+
 EXTENSIONS = (".obj", ".ply", ".stl", ".off", ".glb", ".gltf")
 Y_UP_BY_DEFAULT = (".glb", ".gltf", ".obj")
 MAX_FILE_BYTES = 2 * 1024**3
 
-# File axes -> Z-up world, as proper rotations (columns: where the file's x, y, z go).
-UP_TO_WORLD = {
-    "z": np.eye(3),
-    "y": np.array([[1.0, 0, 0], [0, 0, -1], [0, 1, 0]]),  # Blender's glTF/OBJ import: (x, y, z) -> (x, -z, y)
-    "x": np.array([[0.0, 1, 0], [0, 0, 1], [1, 0, 0]]),  # file x becomes world z
-}
-WORLD_TO_GLTF = UP_TO_WORLD["y"].T
+UP_TO_WORLD = UP_TO_Z  # file axes -> Z-up world, as Blender's importers turn them
 
 
 class CliError(Exception):
     """A one-line, user-facing failure for one input file."""
-
-
-def _homogeneous(R):
-    M = np.eye(4)
-    M[:3, :3] = R
-    return M
 
 
 def load_mesh(path):
@@ -77,7 +67,7 @@ def abstract_file(path, settings, up="default", model=None):
     candidates = ("z", "y", "x") if up == "auto" else (default_up(path) if up == "default" else up,)
     best = None
     for axis in candidates:
-        to_world = _homogeneous(UP_TO_WORLD[axis])
+        to_world = up_to_z_matrix(axis)
         result = abstract_mesh(v @ to_world[:3, :3].T, f, settings, model)
         score = 0.0
         if len(candidates) > 1:
@@ -124,8 +114,7 @@ def run_one(path, args, many):
         meta = {"source": os.path.basename(path), "up_axis": axis, "seed": args.seed, "seconds": round(result.seconds, 3)}
         write_json(json_path, assembly, metadata=meta)
         if glb_path:
-            to_world = _homogeneous(UP_TO_WORLD[axis])
-            export_mesh(glb_path, assembly.transformed(_homogeneous(WORLD_TO_GLTF) @ to_world))
+            export_mesh(glb_path, assembly.transformed(up_to_z_matrix(axis)), up="Y")
         if png_path:
             from .preview import render_comparison
 

@@ -8,7 +8,7 @@ needs no knowledge of the Euler convention; the reader checks that the two agree
       "format": "primitive_anything.assembly",
       "version": 1,
       "rotation_mode": "XYZ",
-      "metadata": {"source": "chair.obj"},
+      "metadata": {"source": "chair.obj", "up_axis": "y"},
       "primitives": [
         {
           "kind": "cuboid",
@@ -27,6 +27,9 @@ kind       "cuboid" | "cylinder" | "ellipsoid": the canonical shape filling [-1,
 rotation   Euler angles in radians, Blender rotation_mode 'XYZ': R = Rz @ Ry @ Rx
 scale      half-extents, > 0 (Blender object scale)
 matrix     4x4 row-major, canonical shape -> world: T(translation) @ R @ diag(scale)
+up_axis    (metadata, written by the command line) the input file's up axis; a reader that
+           places the primitives in a Z-up world beside the imported mesh turns them by
+           ``up_to_z_matrix(up_axis)``, as Blender's importers turn the mesh
 
 Mesh export (trimesh, imported inside the functions) writes .glb, .obj or .ply with one
 vertex colour per kind.  Coordinates are written as they are (Z up, Blender's frame) unless
@@ -55,7 +58,23 @@ KIND_COLORS = {  # RGBA, uint8: muted and distinguishable
     "cylinder": (230, 150, 60, 255),
     "ellipsoid": (110, 185, 110, 255),
 }
-Z_UP_TO_Y_UP = np.array([[1.0, 0, 0, 0], [0, 0, 1.0, 0], [0, -1.0, 0, 0], [0, 0, 0, 1.0]])
+# A file's up axis -> Blender's Z-up world, as proper rotations (columns: where the file's
+# x, y, z go).  "y" is what Blender's glTF and OBJ importers do: (x, y, z) -> (x, -z, y).
+UP_TO_Z = {
+    "z": np.eye(3),
+    "y": np.array([[1.0, 0, 0], [0, 0, -1], [0, 1, 0]]),
+    "x": np.array([[0.0, 1, 0], [0, 0, 1], [1, 0, 0]]),  # file x becomes world z
+}
+
+
+def up_to_z_matrix(axis):
+    """4x4 rotation from a file whose up axis is ``axis`` ("x", "y" or "z") to Z-up."""
+    M = np.eye(4)
+    M[:3, :3] = UP_TO_Z[axis]
+    return M
+
+
+Z_UP_TO_Y_UP = np.linalg.inv(up_to_z_matrix("y"))  # (x, y, z) -> (x, z, -y)
 
 
 class AssemblyFormatError(ValueError):
