@@ -87,3 +87,19 @@ def test_import_missing_file(clean_scene, tmp_path):
     with pytest.raises(RuntimeError, match="Could not read"):
         bpy.ops.import_scene.primitive_anything_json(filepath=str(tmp_path / "nope.json"))
     assert counts() == before
+
+
+def test_import_turns_a_y_up_cli_file_like_blenders_importers(clean_scene, tmp_path):
+    """The CLI writes a glTF/OBJ input's primitives in that file's Y-up frame; Blender's importers
+    turn the mesh (x, y, z) -> (x, -z, y), so the primitives must turn the same way to line up."""
+    io, prims = core("assembly_io"), core("primitives")
+    tall = prims.Assembly([0], [[1.0, 2.0, 3.0]], [[0, 0, 0]], [[0.1, 0.5, 0.2]])  # tall along the file's y
+    for up in ("y", "z"):
+        path = tmp_path / f"{up}.json"
+        io.write_json(path, tall, metadata={"source": "box.obj", "up_axis": up})
+        assert bpy.ops.import_scene.primitive_anything_json(filepath=str(path)) == {"FINISHED"}
+    turned, kept = bpy.data.collections["y"].objects[0], bpy.data.collections["z"].objects[0]
+    expected = io.up_to_z_matrix("y") @ tall.matrices()[0]
+    np.testing.assert_allclose(world([turned])[0], expected, atol=1e-5)
+    np.testing.assert_allclose(world([turned])[0][:3, 3], [1.0, -3.0, 2.0], atol=1e-5)
+    np.testing.assert_allclose(world([kept])[0], tall.matrices()[0], atol=1e-5)

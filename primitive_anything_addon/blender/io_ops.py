@@ -2,7 +2,8 @@
 
 Export takes the selected primitives, or the primitives made from the selected sources,
 from their world matrices (so edits made with G/R/S are kept).  Import builds the same
-kind of collection the abstract operator makes, unparented.
+kind of collection the abstract operator makes, unparented; a file the command line wrote
+from a Y-up (or X-up) input is turned to Z-up as Blender's importers turn that input.
 """
 import json
 from pathlib import Path
@@ -86,10 +87,10 @@ class IMPORT_SCENE_OT_primitive_anything_json(bpy.types.Operator, ImportHelper):
     filter_glob: StringProperty(default="*.json", options={"HIDDEN"})
 
     def execute(self, context):
-        from ..core.assembly_io import AssemblyFormatError, read_json
+        from ..core.assembly_io import UP_TO_Z, AssemblyFormatError, read_json, up_to_z_matrix
 
         try:
-            assembly, _meta = read_json(self.filepath)
+            assembly, meta = read_json(self.filepath)
         except AssemblyFormatError as e:  # names the file and the first problem
             self.report({"ERROR"}, f"Not a primitive assembly: {e}")
             return {"CANCELLED"}
@@ -99,13 +100,18 @@ class IMPORT_SCENE_OT_primitive_anything_json(bpy.types.Operator, ImportHelper):
         if len(assembly) == 0:
             self.report({"ERROR"}, f"{self.filepath} holds no primitives")
             return {"CANCELLED"}
+        up = meta.get("up_axis", "z")  # the command line's files keep a Y-up input's own frame
+        turned = up in UP_TO_Z and up != "z"
+        if turned:  # turn them like Blender's importers turn that input, so that they line up
+            assembly = assembly.transformed(up_to_z_matrix(up))
         name = Path(self.filepath).stem
         try:
             objects.build_assembly(context.scene, assembly, name)
         except Exception as e:
             self.report({"ERROR"}, f"Could not build the primitives ({type(e).__name__}: {e})")
             return {"CANCELLED"}
-        self.report({"INFO"}, f"Imported {len(assembly)} primitives from {self.filepath}")
+        note = f" (turned from the file's {up.upper()}-up to Z-up)" if turned else ""
+        self.report({"INFO"}, f"Imported {len(assembly)} primitives from {self.filepath}{note}")
         return {"FINISHED"}
 
 
