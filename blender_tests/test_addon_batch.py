@@ -74,3 +74,13 @@ def test_batch_errors_exit_1_without_traceback(scene_file, tiny_model_dir, tmp_p
 def test_batch_rejects_unknown_formats(tmp_path):
     proc = batch("--out", tmp_path / "x.fbx", tmp_path=tmp_path)
     assert proc.returncode == 2 and "unknown format" in proc.stderr
+
+
+def test_batch_json_names_from_object_names_with_slashes(scene_file, tiny_model_dir, tmp_path):
+    """An object called 'Chair/Left' gave a ValueError traceback from pathlib."""
+    bpy.ops.wm.open_mainfile(filepath=str(scene_file))
+    bpy.data.objects["Chair"].name = "Chair/Left"
+    bpy.ops.wm.save_as_mainfile(filepath=str(scene_file))
+    proc = batch(scene_file, "--out", tmp_path / "all.json", "--weights", tiny_model_dir, *FAST, tmp_path=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert sorted(p.name for p in tmp_path.glob("all_*.json")) == ["all_Chair_Left.json", "all_Suzanne.json"]

@@ -12,7 +12,7 @@ With the bpy module from PyPI (the repository's .venv):
 Without --objects every mesh object in the scene is abstracted.  Each --out path is saved by
 its extension: .blend (the scene with the primitives; the source file is not overwritten
 unless named), .json (the core's assembly JSON: the path itself for one source, else one
-``<stem>_<source>.json`` per source beside it), .glb / .gltf (the primitives only).
+``<stem>_<source>.json`` per source beside it, "/" and the like in names made "_"), .glb / .gltf (the primitives only).
 Settings not given on the command line come from the scene's panel settings.
 Exit code 0 on success, 1 on any error (one line on stderr, no traceback).
 """
@@ -90,6 +90,16 @@ def pick_objects(scene, names):
     return objs
 
 
+def file_stem(name, taken):
+    """An object name as a file name part: no path separators or characters Windows refuses."""
+    stem = "".join("_" if c in '/\\:*?"<>|' or ord(c) < 32 else c for c in name)
+    base, k = stem, 2
+    while stem in taken:
+        stem, k = f"{base}_{k}", k + 1
+    taken.add(stem)
+    return stem
+
+
 def operator_kwargs(args):
     names = ("seed", "n_points", "max_primitives", "quality", "temperature", "top_k", "top_p",
              "refine_strength", "refine", "symmetry", "snap", "complete", "parent_to_source", "hide_source", "color_per_primitive")
@@ -111,9 +121,9 @@ def abstract(context, objs, kwargs):
 def save_json(package, path, collections):
     assembly_io = importlib.import_module(package + ".core.assembly_io")
     objects = importlib.import_module(package + ".blender.objects")
-    written = []
+    written, taken = [], set()
     for source, coll in collections.items():
-        target = path if len(collections) == 1 else path.with_name(f"{path.stem}_{source}{path.suffix}")
+        target = path if len(collections) == 1 else path.with_name(f"{path.stem}_{file_stem(source, taken)}{path.suffix}")
         prims = [o for o in coll.objects if objects.is_primitive(o)]
         meta = {"source": source, "blend": bpy.data.filepath or None}
         assembly_io.write_json(str(target), objects.assembly_from_objects(prims), meta)
@@ -154,16 +164,20 @@ def main(argv):
         if args.scene:
             bpy.ops.wm.open_mainfile(filepath=str(Path(args.scene).resolve()))
         package = addon_package()
+        kwargs = operator_kwargs(args)
         context = bpy.context
         objs = pick_objects(context.scene, args.objects)
         if not objs:
             raise RuntimeError("the scene has no mesh objects to abstract")
-        collections = abstract(context, objs, operator_kwargs(args))
+        collections = abstract(context, objs, kwargs)
         written = save(context, package, args.out, collections)
     except (RuntimeError, OSError) as e:
         message = str(e).strip()
         message = message[len("Error: "):] if message.startswith("Error: ") else message  # Blender's prefix
         print(f"error: {message}", file=sys.stderr)
+        return 1
+    except Exception as e:  # a bug: still one line and exit code 1, as promised above
+        print(f"error: internal error ({type(e).__name__}: {e})", file=sys.stderr)
         return 1
     count = sum(len(c.objects) for c in collections.values())
     print(f"abstracted {len(objs)} object(s) into {count} primitives")
