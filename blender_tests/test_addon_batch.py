@@ -63,6 +63,8 @@ def test_batch_defaults_to_every_mesh_and_one_json(scene_file, tiny_model_dir, t
 @pytest.mark.parametrize("args, message", [
     (["--objects", "Nobody"], "no object named Nobody"),
     (["--objects", "Camera"], "no surface to abstract in Camera (camera)"),
+    (["--objects", "Chair", "--seed", "-1"], "--seed -1: must be between 0 and"),  # was clamped to 0 silently
+    (["--objects", "Chair", "--points", "10"], "--points 10: must be between 256 and 200000"),
 ])
 def test_batch_errors_exit_1_without_traceback(scene_file, tiny_model_dir, tmp_path, args, message):
     proc = batch(scene_file, *args, "--out", tmp_path / "x.blend", "--weights", tiny_model_dir, tmp_path=tmp_path)

@@ -30,6 +30,7 @@ REPO = Path(__file__).resolve().parents[1]
 OPERATOR_CLASS = "OBJECT_OT_primitive_anything_abstract"
 FORMATS = (".blend", ".json", ".glb", ".gltf")
 SURFACE_TYPES = {"MESH", "CURVE", "SURFACE", "FONT", "META"}
+OPTION_NAMES = {"n_points": "points"}  # operator property -> command-line option, where they differ
 
 
 def parse_args(argv):
@@ -88,6 +89,16 @@ def pick_objects(scene, names):
     if flat:
         raise RuntimeError(f"no surface to abstract in {', '.join(flat)}")
     return objs
+
+
+def check_ranges(kwargs):
+    """RuntimeError for a value outside the operator's limits (Blender would clamp it silently)."""
+    properties = bpy.ops.object.primitive_anything_abstract.get_rna_type().properties
+    for name, value in kwargs.items():
+        prop = properties[name]
+        if prop.type in {"INT", "FLOAT"} and not prop.hard_min <= value <= prop.hard_max:
+            option = "--" + OPTION_NAMES.get(name, name).replace("_", "-")
+            raise RuntimeError(f"{option} {value:g}: must be between {prop.hard_min:g} and {prop.hard_max:g}")
 
 
 def file_stem(name, taken):
@@ -165,6 +176,7 @@ def main(argv):
             bpy.ops.wm.open_mainfile(filepath=str(Path(args.scene).resolve()))
         package = addon_package()
         kwargs = operator_kwargs(args)
+        check_ranges(kwargs)
         context = bpy.context
         objs = pick_objects(context.scene, args.objects)
         if not objs:
