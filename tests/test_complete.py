@@ -213,3 +213,21 @@ def test_symmetrizing_keeps_max_primitives():
     assert len(out) <= 4
     out, info = postprocess(one_side, pts, nrm, max_primitives=6)
     assert len(out) <= 6 and info["mirror"] is not None
+
+
+def test_the_pipeline_does_not_score_what_it_throws_away(monkeypatch):
+    """info["score"] is for reports; the pipeline drops info, so the decoded assembly is not scored."""
+    import primitive_anything_addon.core.postprocess as pp
+
+    truth = chair()
+    pts, nrm = cloud(truth)
+    scored = []
+    real = pp.score
+    monkeypatch.setattr(pp, "score", lambda a, *args: scored.append(len(a)) or real(a, *args))
+    start = truth.subset([0, 1, 2, 3, 4])
+    measured, info = postprocess(start, pts, nrm, symmetry=False, complete=False)
+    calls = len(scored)
+    quick, fast_info = postprocess(start, pts, nrm, symmetry=False, complete=False, measure=False)
+    np.testing.assert_array_equal(quick.matrices(), measured.matrices())
+    assert len(scored) == calls and calls == 2 and np.isfinite(info["score"]).all()
+    assert np.isnan(fast_info["score"]).all()

@@ -182,6 +182,6 @@ def postprocess_stage(assembly, points, normals, settings, timings):
         assembly, _ = postprocess(assembly, points, normals, refine=settings.refine and settings.refine_strength > 0,
                                   symmetry=settings.symmetry, snap=settings.snap, complete=settings.complete,
                                   strength=settings.refine_strength, max_primitives=settings.max_primitives,
-                                  seed=settings.seed)
+                                  seed=settings.seed, measure=False)
     timings["refine"] = time.perf_counter() - t
     return assembly

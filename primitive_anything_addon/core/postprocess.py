@@ -33,18 +33,21 @@ SYMMETRY_SLACK = (1.05, 1e-3)  # keep the symmetric fit if score <= free * a + b
 
 def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmetry=True, snap=True,
                 complete=True, strength=1.0, snap_tolerance=SNAP_TOLERANCE, prune=True, merge=True,
-                max_primitives=MAX_PRIMITIVES, seed=0):
+                max_primitives=MAX_PRIMITIVES, seed=0, measure=True):
     """Refine, symmetrize, complete and snap a decoded assembly (model frame).
 
     points, normals : (m, 3) the input's outer-surface samples (normals may be None)
     complete : add primitives where the input is uncovered (part of refinement: needs refine)
     max_primitives : the result never has more primitives than this (symmetrizing is given
         up rather than exceed it; completion adds primitives up to it)
+    measure : fill info["score"]; without it only the scoring the choices need is done (the
+        decoded assembly alone costs ~0.15 s to score at 64 primitives), the rest is NaN
     returns (Assembly, info) with info = {"mirror": plane dict or None, "score": (before,
     after), "primitives": (before, after), "completed": primitives completion added (net)}
     """
     points = np.asarray(points, dtype=np.float64)
-    before = score(assembly, points, seed) if len(assembly) and len(points) else float("nan")
+    nan = float("nan")
+    before = score(assembly, points, seed) if measure and len(assembly) and len(points) else nan
     a = canonicalize(assembly)
     plane = detect_mirror(points, normals, seed=seed) if symmetry and len(points) else None
     if refine and len(points):
@@ -68,7 +71,8 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
             options.append(done)
     if snap:
         options = [snap_contacts(o, snap_tolerance, mirror=plane) if len(o) else o for o in options]
-    scores = [score(o, points, seed) if len(o) and len(points) else float("nan") for o in options]
+    needed = measure or len(options) > 1
+    scores = [score(o, points, seed) if needed and len(o) and len(points) else nan for o in options]
     pick = 1 if len(options) > 1 and (np.isnan(scores[0]) or scores[1] < scores[0]) else 0
     a, after = options[pick], scores[pick]
     info = {"mirror": None if plane is None else plane.to_dict(), "score": (before, after),
