@@ -62,6 +62,14 @@ def test_bad_geometry_gets_a_clear_error(vertices, faces, message):
         check_mesh(vertices, faces)
 
 
+def test_a_speck_far_from_the_origin_is_an_input_error(model):
+    """It passed check_mesh and then failed in normalize with a bare ValueError (the add-on
+    reported that as 'Primitive Anything failed')."""
+    v, f = box_mesh((1e6, 1e6, 1e6), (1e6 + 1e-7, 1e6 + 2e-7, 1e6 + 3e-7))
+    with pytest.raises(InputError, match="zero size at this distance from the origin"):
+        abstract_mesh(v, f, Settings(**FAST), model)
+
+
 def test_bad_settings_are_rejected(model):
     v, f = box_mesh()
     with pytest.raises(InputError, match="quality"):

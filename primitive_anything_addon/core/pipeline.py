@@ -137,7 +137,10 @@ def abstract_mesh(vertices, faces, settings: Settings | None = None, model=None)
     settings.check()
     t0 = time.perf_counter()
     v, f = check_mesh(vertices, faces)
-    M = normalize.normalization_matrix(v[np.unique(f)])
+    try:
+        M = normalize.normalization_matrix(v[np.unique(f)])
+    except ValueError as exc:  # tiny for its distance from the origin: float64 cannot resolve it
+        raise InputError(f"{exc} at this distance from the origin; move it nearer or scale it up") from None
     count = max(settings.n_points, DENSE_SAMPLES) if settings.outer_only else settings.n_points
     try:
         points, normals = sample_mesh_surface(normalize.apply(M, v), f, count, seed=settings.seed)
