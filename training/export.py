@@ -49,7 +49,17 @@ def main(argv=None):
     ckpt = torch.load(args.checkpoint, map_location="cpu", weights_only=False)
     model = PrimitiveTransformer(ModelConfig(**ckpt["config"]))
     model.load_state_dict(ckpt["model"])
-    meta = export_model(model, args.out, ckpt.get("training_info"))
+    info = dict(ckpt.get("training_info") or {})
+    info["training_minutes"] = round(ckpt.get("elapsed_s", 0.0) / 60, 1)
+    run_config = os.path.join(os.path.dirname(os.path.abspath(args.checkpoint)), "config.json")
+    if os.path.exists(run_config):  # how the run was started: the exact command line
+        with open(run_config, encoding="utf-8") as fh:
+            command = json.load(fh).get("command") or ""
+        script, _, rest = command.partition(" ")
+        if script.endswith(os.path.join("training", "train.py")):  # sys.argv[0] under python -m
+            command = "python -m training.train " + rest
+        info["command"] = command
+    meta = export_model(model, args.out, info)
     print(f"wrote {args.out}: {meta['parameters']:,} parameters")
 
 
