@@ -91,7 +91,7 @@ def test_emd_subsamples_and_is_seeded():
 def test_nearest_numpy_fallback_matches_kdtree():
     rng = np.random.default_rng(3)
     a, b = rng.normal(size=(3000, 3)), rng.normal(size=(1700, 3))
-    d_np, i_np = metrics._nearest_brute_force(a, b)
+    i_np, d_np = metrics.brute_force_nearest(a, b)  # fit.nearest, the fallback without SciPy
     d_kd, i_kd = cKDTree(b).query(a)
     np.testing.assert_allclose(d_np, d_kd, atol=1e-12)
     np.testing.assert_array_equal(i_np, i_kd)

@@ -26,19 +26,23 @@ from .sampling import CONTACT_EPS
 
 SAMPLE_BUDGET = 3000  # quadrature points over the whole assembly
 MIN_PER_PRIMITIVE, MAX_PER_PRIMITIVE = 48, 192
-_NN_CHUNK = 1024  # rows per brute-force nearest-neighbour block
+_NN_PAIRS = 4_000_000  # point pairs per brute-force nearest-neighbour block (32 MB)
 
 
 def nearest(a, b):
-    """Nearest point of ``b`` for each point of ``a``.  (k, 3), (m, 3) -> index (k,), distance (k,)."""
+    """Nearest point of ``b`` for each point of ``a``, brute force in blocks of bounded memory.
+
+    (k, 3), (m, 3) -> index (k,), distance (k,).  NumPy only: metrics.nearest falls back to it.
+    """
     a = np.asarray(a, dtype=np.float64)
     b = np.asarray(b, dtype=np.float64)
     bb = (b * b).sum(1)
     idx = np.empty(len(a), dtype=np.int64)
-    for i in range(0, len(a), _NN_CHUNK):
-        blk = a[i : i + _NN_CHUNK]
+    step = max(1, _NN_PAIRS // max(1, len(b)))
+    for i in range(0, len(a), step):
+        blk = a[i : i + step]
         d2 = bb[None, :] - 2.0 * blk @ b.T  # |a|^2 is constant per row
-        idx[i : i + _NN_CHUNK] = np.argmin(d2, axis=1)
+        idx[i : i + step] = np.argmin(d2, axis=1)
     dist = np.linalg.norm(a - b[idx], axis=1)
     return idx, dist
 

@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .fit import nearest as brute_force_nearest
 from .primitives import Assembly
 from .sampling import primitive_areas, rng_of, sample_mesh_surface, sample_primitives, sample_union_surface
 
@@ -39,7 +40,6 @@ VISIBILITY_DIRECTIONS = 64
 SEGMENTATION_SAMPLES = 20_000  # surface samples standing in for each predicted primitive
 SEGMENTATION_MIN_SAMPLES = 200  # per primitive, so that a small one can still win points
 RAY_OFFSET = 1e-5  # ray origins leave the surface by this fraction of the mesh's size or offset
-_BRUTE_FORCE_CHUNK = 4_000_000  # point pairs per block of the NumPy fallback
 
 
 # ---- Nearest neighbours -----------------------------------------------------------------
@@ -52,21 +52,6 @@ def _as_points(points, name="points"):
     return p
 
 
-def _nearest_brute_force(a, b):
-    """NumPy nearest neighbours in blocks of bounded memory.  (m, 3), (k, 3) -> (m,), (m,)."""
-    dist = np.empty(len(a))
-    index = np.empty(len(a), dtype=np.int64)
-    step = max(1, _BRUTE_FORCE_CHUNK // len(b))
-    bb = (b * b).sum(1)
-    for i in range(0, len(a), step):
-        block = a[i : i + step]
-        d2 = (block * block).sum(1)[:, None] - 2 * block @ b.T + bb[None]  # (step, k)
-        j = d2.argmin(1)
-        index[i : i + step] = j
-        dist[i : i + step] = np.linalg.norm(block - b[j], axis=1)  # exact, not the expanded form
-    return dist, index
-
-
 def nearest(a, b):
     """Distance from each point of ``a`` to its nearest point of ``b``, and that point's index.
 
@@ -77,7 +62,8 @@ def nearest(a, b):
     try:
         from scipy.spatial import cKDTree
     except ImportError:  # inside Blender: no SciPy
-        return _nearest_brute_force(a, b)
+        index, dist = brute_force_nearest(a, b)
+        return dist, index
     dist, index = cKDTree(b).query(a)
     return dist, index.astype(np.int64)
 
