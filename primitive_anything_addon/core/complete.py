@@ -39,7 +39,7 @@ from .canonical import canonicalize
 from .distance import signed_distance
 from .fit import Layout, drop, evaluate
 from .primitives import CUBOID, CYLINDER, ELLIPSOID, Assembly, matrix_to_euler
-from .refine import MAX_POINTS, TOLERANCE, optimize, prune_primitives
+from .refine import MAX_POINTS, TOLERANCE, _unit, optimize, prune_primitives
 from .symmetry import mirror_partners, symmetrize
 
 GAP = 0.03  # model frame (longest side 1.6): an input point farther than this outside is uncovered
@@ -382,8 +382,3 @@ def _layout(kinds, seed):
     for v in vars(layout).values():
         v.flags.writeable = False  # shared between calls
     return layout
-
-
-def _unit(v):
-    v = np.asarray(v, dtype=np.float64).reshape(-1, 3)
-    return v / np.maximum(np.linalg.norm(v, axis=1, keepdims=True), 1e-12)

@@ -57,12 +57,6 @@ class Mirror:
         return {"normal": [float(v) for v in self.normal], "offset": float(self.offset)}
 
 
-def _plane(normal, offset):
-    n = np.asarray(normal, dtype=np.float64)
-    k = np.linalg.norm(n)
-    return Mirror(n / k, float(offset) / k)
-
-
 # ----------------------------------------------------------------------------- detection
 def mirror_error(points, plane: Mirror):
     """Mean distance from each mirrored point to the cloud (equal to the reverse direction)."""
