@@ -199,6 +199,12 @@ def _usage_error(args, files, many):
         return f"two inputs are called {os.path.basename(again[0])}: their outputs would overwrite each other"
     if isinstance(args.glb, str) and not many and os.path.splitext(args.glb)[1].lower() not in MESH_FORMATS:
         return f"--glb {args.glb}: unknown mesh format (use {', '.join(MESH_FORMATS)})"
+    from .core.pipeline import InputError
+
+    try:
+        _settings(args).check()  # once, not once per file
+    except InputError as exc:
+        return str(exc)
     return None
 
 

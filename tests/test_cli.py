@@ -118,6 +118,7 @@ def test_png_writes_a_picture(meshes, tiny_weights, tmp_path):
     (["box.ply", "sub/box.ply"], "two inputs are called box.ply"),  # out/box.json twice, silently
     (["box.ply", "ball.off", "-o", "FILE"], "is a file; several inputs need an output folder"),  # was a traceback
     (["box.ply", "--glb", "x.fbx"], "unknown mesh format"),  # was found after the JSON was written
+    (["box.ply", "ball.off", "--points", "10"], "n_points must be between 256 and 200000"),  # was one line per file
 ])
 def test_command_problems_stop_before_any_work(meshes, tmp_path, capsys, extra, message):
     (tmp_path / "FILE").write_text("")
