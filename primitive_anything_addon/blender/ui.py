@@ -1,6 +1,8 @@
 """Sidebar panel (View3D > Sidebar > Primitives) and menu entries."""
 import bpy
 
+from .operators import pick_sources
+
 ABSTRACT = "object.primitive_anything_abstract"
 EXPORT = "export_scene.primitive_anything_json"
 IMPORT = "import_scene.primitive_anything_json"
@@ -61,8 +63,8 @@ class VIEW3D_PT_primitive_anything(_SidebarPanel, bpy.types.Panel):
     def draw(self, context):
         layout = self.layout
         layout.operator(ABSTRACT, icon="MESH_CUBE")
-        n = sum(1 for o in context.selected_objects if o.type in {"MESH", "CURVE", "SURFACE", "FONT", "META"})
-        layout.label(text=f"{n} object{'s' if n != 1 else ''} selected", icon="RESTRICT_SELECT_OFF")
+        n = len(pick_sources(context)[0])  # what the operator will take: selected primitives are not
+        layout.label(text=f"{n} object{'s' if n != 1 else ''} to abstract", icon="RESTRICT_SELECT_OFF")
 
 
 class _SubPanel(_SidebarPanel):
