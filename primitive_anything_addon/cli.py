@@ -208,6 +208,17 @@ def _usage_error(args, files, many):
     return None
 
 
+def _model_error():
+    """The model's one-line problem, or None; loaded once here (forked workers share it)."""
+    from .core.engine import WeightsError, load_model
+
+    try:
+        load_model()
+    except WeightsError as exc:
+        return str(exc)
+    return None
+
+
 def main(argv=None):
     args = build_parser().parse_args(argv)
     files = expand_inputs(args.inputs)
@@ -215,7 +226,7 @@ def main(argv=None):
         print("error: no mesh files found", file=sys.stderr)
         return 2
     many = len(files) > 1 or any(os.path.isdir(i) for i in args.inputs) or _is_folder(args.output)
-    problem = _usage_error(args, files, many)
+    problem = _usage_error(args, files, many) or _model_error()
     if problem:
         print(f"error: {problem}", file=sys.stderr)
         return 2

@@ -155,3 +155,11 @@ def test_an_unexpected_failure_is_one_line_and_the_batch_goes_on(meshes, tmp_pat
     args = cli.build_parser().parse_args(["abstract", str(meshes / "box.ply"), "-o", str(tmp_path / "x.json")])
     ok, line = cli.run_one(str(meshes / "box.ply"), args, many=False)
     assert not ok and line.endswith("error: internal error (KeyError: 'boom')")
+
+
+def test_a_broken_model_is_one_line_before_any_file(meshes, tmp_path):
+    """It was the same error once per input file, exit code 1."""
+    r = run_cli([str(meshes / "box.ply"), str(meshes / "ball.off"), "-o", str(tmp_path / "out")], tmp_path / "no_model")
+    assert r.returncode == 2
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and "model file missing" in lines[0], r.stderr
