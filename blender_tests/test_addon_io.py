@@ -89,17 +89,22 @@ def test_import_missing_file(clean_scene, tmp_path):
     assert counts() == before
 
 
-def test_import_turns_a_y_up_cli_file_like_blenders_importers(clean_scene, tmp_path):
-    """The CLI writes a glTF/OBJ input's primitives in that file's Y-up frame; Blender's importers
-    turn the mesh (x, y, z) -> (x, -z, y), so the primitives must turn the same way to line up."""
+def test_import_turns_a_cli_file_like_blenders_importers_turn_its_source(clean_scene, tmp_path):
+    """The CLI writes the primitives in the input file's own frame; Blender's glTF/OBJ importers
+    turn the mesh (x, y, z) -> (x, -z, y) and its PLY/STL importers do not, so the primitives
+    must turn the same way to line up (whatever up axis the model read the file with)."""
     io, prims = core("assembly_io"), core("primitives")
     tall = prims.Assembly([0], [[1.0, 2.0, 3.0]], [[0, 0, 0]], [[0.1, 0.5, 0.2]])  # tall along the file's y
-    for up in ("y", "z"):
-        path = tmp_path / f"{up}.json"
-        io.write_json(path, tall, metadata={"source": "box.obj", "up_axis": up})
-        assert bpy.ops.import_scene.primitive_anything_json(filepath=str(path)) == {"FINISHED"}
-    turned, kept = bpy.data.collections["y"].objects[0], bpy.data.collections["z"].objects[0]
-    expected = io.up_to_z_matrix("y") @ tall.matrices()[0]
-    np.testing.assert_allclose(world([turned])[0], expected, atol=1e-5)
-    np.testing.assert_allclose(world([turned])[0][:3, 3], [1.0, -3.0, 2.0], atol=1e-5)
-    np.testing.assert_allclose(world([kept])[0], tall.matrices()[0], atol=1e-5)
+    cases = {"obj_y": ("box.obj", "y"), "obj_z": ("box.obj", "z"), "ply_y": ("box.ply", "y"),
+             "blender": ("Chair", None)}
+    for name, (source, up) in cases.items():
+        meta = {"source": source} if up is None else {"source": source, "up_axis": up}
+        io.write_json(tmp_path / f"{name}.json", tall, metadata=meta)
+        assert bpy.ops.import_scene.primitive_anything_json(filepath=str(tmp_path / f"{name}.json")) == {"FINISHED"}
+    placed = {name: world([bpy.data.collections[name].objects[0]])[0] for name in cases}
+    turned = io.up_to_z_matrix("y") @ tall.matrices()[0]
+    np.testing.assert_allclose(turned[:3, 3], [1.0, -3.0, 2.0])
+    for name in ("obj_y", "obj_z"):
+        np.testing.assert_allclose(placed[name], turned, atol=1e-5)
+    for name in ("ply_y", "blender"):
+        np.testing.assert_allclose(placed[name], tall.matrices()[0], atol=1e-5)

@@ -23,10 +23,9 @@ from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
-from .core.assembly_io import UP_TO_Z, up_to_z_matrix
+from .core.assembly_io import UP_TO_Z, importer_up, up_to_z_matrix
 
 EXTENSIONS = (".obj", ".ply", ".stl", ".off", ".glb", ".gltf")
-Y_UP_BY_DEFAULT = (".glb", ".gltf", ".obj")
 MAX_FILE_BYTES = 2 * 1024**3
 
 UP_TO_WORLD = UP_TO_Z  # file axes -> Z-up world, as Blender's importers turn them
@@ -54,7 +53,7 @@ def load_mesh(path):
 
 
 def default_up(path):
-    return "y" if os.path.splitext(path)[1].lower() in Y_UP_BY_DEFAULT else "z"
+    return importer_up(path)
 
 
 def abstract_file(path, settings, up="default", model=None):

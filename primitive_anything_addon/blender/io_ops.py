@@ -3,7 +3,7 @@
 Export takes the selected primitives, or the primitives made from the selected sources,
 from their world matrices (so edits made with G/R/S are kept).  Import builds the same
 kind of collection the abstract operator makes, unparented; a file the command line wrote
-from a Y-up (or X-up) input is turned to Z-up as Blender's importers turn that input.
+from a glTF or OBJ input is turned from Y-up to Z-up, as Blender's importers turn that input.
 """
 import json
 from pathlib import Path
@@ -87,7 +87,7 @@ class IMPORT_SCENE_OT_primitive_anything_json(bpy.types.Operator, ImportHelper):
     filter_glob: StringProperty(default="*.json", options={"HIDDEN"})
 
     def execute(self, context):
-        from ..core.assembly_io import UP_TO_Z, AssemblyFormatError, read_json, up_to_z_matrix
+        from ..core.assembly_io import AssemblyFormatError, importer_up, read_json, up_to_z_matrix
 
         try:
             assembly, meta = read_json(self.filepath)
@@ -100,9 +100,11 @@ class IMPORT_SCENE_OT_primitive_anything_json(bpy.types.Operator, ImportHelper):
         if len(assembly) == 0:
             self.report({"ERROR"}, f"{self.filepath} holds no primitives")
             return {"CANCELLED"}
-        up = meta.get("up_axis", "z")  # the command line's files keep a Y-up input's own frame
-        turned = up in UP_TO_Z and up != "z"
-        if turned:  # turn them like Blender's importers turn that input, so that they line up
+        # The command line's files (they carry up_axis) are in the input file's own frame:
+        # turn them as Blender's importer turns that file, so that they line up with it.
+        up = importer_up(meta.get("source", "")) if "up_axis" in meta else "z"
+        turned = up != "z"
+        if turned:
             assembly = assembly.transformed(up_to_z_matrix(up))
         name = Path(self.filepath).stem
         try:

@@ -27,9 +27,10 @@ kind       "cuboid" | "cylinder" | "ellipsoid": the canonical shape filling [-1,
 rotation   Euler angles in radians, Blender rotation_mode 'XYZ': R = Rz @ Ry @ Rx
 scale      half-extents, > 0 (Blender object scale)
 matrix     4x4 row-major, canonical shape -> world: T(translation) @ R @ diag(scale)
-up_axis    (metadata, written by the command line) the input file's up axis; a reader that
-           places the primitives in a Z-up world beside the imported mesh turns them by
-           ``up_to_z_matrix(up_axis)``, as Blender's importers turn the mesh
+source,    (metadata, written by the command line) the input file's name and the up axis the
+up_axis    model read it with; the primitives are in that file's own frame, so a reader that
+           places them beside the mesh as Blender imported it turns them as Blender's importer
+           turned the mesh: ``up_to_z_matrix(importer_up(source))`` (whatever up_axis was)
 
 Mesh export (trimesh, imported inside the functions) writes .glb, .obj or .ply with one
 vertex colour per kind.  Coordinates are written as they are (Z up, Blender's frame) unless
@@ -67,11 +68,19 @@ UP_TO_Z = {
 }
 
 
+Y_UP_SUFFIXES = (".glb", ".gltf", ".obj")  # glTF by specification, OBJ by habit; PLY/STL/OFF are Z-up
+
+
 def up_to_z_matrix(axis):
     """4x4 rotation from a file whose up axis is ``axis`` ("x", "y" or "z") to Z-up."""
     M = np.eye(4)
     M[:3, :3] = UP_TO_Z[axis]
     return M
+
+
+def importer_up(path):
+    """The up axis Blender's importers (and the command line by default) assume for a mesh file."""
+    return "y" if Path(str(path)).suffix.lower() in Y_UP_SUFFIXES else "z"
 
 
 Z_UP_TO_Y_UP = np.linalg.inv(up_to_z_matrix("y"))  # (x, y, z) -> (x, z, -y)
