@@ -113,7 +113,8 @@ def run_one(path, args, many):
         meta = {"source": os.path.basename(path), "up_axis": axis, "seed": args.seed, "seconds": round(result.seconds, 3)}
         write_json(json_path, assembly, metadata=meta)
         if glb_path:
-            export_mesh(glb_path, assembly.transformed(up_to_z_matrix(axis)), up="Y")
+            # as viewers show the input, which is by its format's convention, not by --up
+            export_mesh(glb_path, assembly.transformed(up_to_z_matrix(importer_up(path))), up="Y")
         if png_path:
             from .preview import render_comparison
 

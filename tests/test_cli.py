@@ -163,3 +163,19 @@ def test_a_broken_model_is_one_line_before_any_file(meshes, tmp_path):
     assert r.returncode == 2
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and "model file missing" in lines[0], r.stderr
+
+
+@pytest.mark.parametrize("name, up", [("box.ply", "y"), ("box.glb", "z"), ("box.ply", "default"), ("box.glb", "default")])
+def test_glb_lines_up_with_the_input_whatever_up_the_model_used(meshes, tiny_weights, tmp_path, name, up):
+    """The GLB is Y-up glTF of the input as viewers show it (PLY Z-up, glTF Y-up); it followed
+    --up instead, so a PLY read with --up y came out turned by 90 degrees."""
+    from primitive_anything_addon.core.assembly_io import Z_UP_TO_Y_UP, assembly_to_trimesh, importer_up, up_to_z_matrix
+
+    r = run_cli([str(meshes / name), "-o", str(tmp_path / "a.json"), "--glb", str(tmp_path / "a.glb"), "--up", up],
+                tiny_weights)
+    assert r.returncode == 0, r.stderr
+    assembly, _ = read_json(tmp_path / "a.json")  # the file's own coordinates
+    expected = assembly_to_trimesh(assembly)
+    expected.apply_transform(Z_UP_TO_Y_UP @ up_to_z_matrix(importer_up(name)))
+    glb = trimesh.load(tmp_path / "a.glb", force="mesh")
+    np.testing.assert_allclose(glb.bounds, expected.bounds, atol=1e-4)
