@@ -76,3 +76,27 @@ def test_bad_settings_are_rejected(model):
         abstract_mesh(v, f, Settings(quality="nope"), model)
     with pytest.raises(InputError, match="seed must be a whole number >= 0"):  # was numpy's "expected non-negative integer"
         abstract_mesh(v, f, Settings(seed=-1), model)
+
+
+def test_refine_strength_is_range_checked(model):
+    v, f = box_mesh()
+    with pytest.raises(InputError, match="refine_strength"):
+        abstract_mesh(v, f, Settings(refine_strength=2.0), model)
+
+
+def test_reexported_weights_are_reloaded(tmp_path):
+    import os
+    import shutil
+    import time
+
+    from tests.conftest import _export_tiny_model
+
+    _export_tiny_model(tmp_path)
+    first = load_model(str(tmp_path))
+    assert load_model(str(tmp_path)) is first
+    time.sleep(0.01)
+    for name in ("model.json", "model.npz"):
+        shutil.copy(tmp_path / name, tmp_path / (name + ".bak"))
+        os.replace(tmp_path / (name + ".bak"), tmp_path / name)
+        os.utime(tmp_path / name, (time.time() + 5, time.time() + 5))
+    assert load_model(str(tmp_path)) is not first

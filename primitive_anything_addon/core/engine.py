@@ -277,12 +277,13 @@ def load_model(directory=None) -> Model:
         else the weights bundled with the add-on.
     """
     directory = os.path.abspath(directory or os.environ.get("PRIMITIVE_ANYTHING_WEIGHTS") or WEIGHTS_DIR)
-    if directory in _CACHE:
-        return _CACHE[directory]
     cfg_path, w_path = os.path.join(directory, CONFIG_FILE), os.path.join(directory, WEIGHTS_FILE)
     for path in (cfg_path, w_path):
         if not os.path.isfile(path):
             raise WeightsError(f"model file missing: {path}")
+    key = (directory, os.path.getmtime(cfg_path), os.path.getmtime(w_path))  # re-exported weights reload
+    if key in _CACHE:
+        return _CACHE[key]
     try:
         with open(cfg_path, encoding="utf-8") as fh:
             meta = json.load(fh)
@@ -298,7 +299,7 @@ def load_model(directory=None) -> Model:
     except (KeyError, ValueError, TypeError) as exc:
         raise WeightsError(f"model weights do not match their config ({exc})") from None
     model.meta = meta
-    _CACHE[directory] = model
+    _CACHE[key] = model
     return model
 
 

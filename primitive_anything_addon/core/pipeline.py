@@ -59,6 +59,8 @@ class Settings:
     outer_only: bool = True
 
     def check(self):
+        if not 0 <= self.refine_strength <= 1:
+            raise InputError("refine_strength must be between 0 and 1")
         if self.quality not in QUALITY_MODES:
             raise InputError(f"quality must be one of {', '.join(QUALITY_MODES)}, not {self.quality!r}")
         if not 256 <= self.n_points <= 200_000:
