@@ -66,8 +66,13 @@ def mesh_inputs(folder):
     for name in sorted(os.listdir(folder)):
         if not name.lower().endswith(MESH_SUFFIXES):
             continue
+        from primitive_anything_addon.core.assembly_io import UP_TO_Z, importer_up
+
         mesh = trimesh.load(os.path.join(folder, name), force="mesh")
-        yield os.path.splitext(name)[0], np.asarray(mesh.vertices), np.asarray(mesh.faces), None
+        # Z-up as the CLI and Blender's importers read the file (glTF/OBJ are Y-up); the
+        # scores do not depend on it (the model frame's extents are the same), the model does.
+        v = np.asarray(mesh.vertices) @ UP_TO_Z[importer_up(name)].T
+        yield os.path.splitext(name)[0], v, np.asarray(mesh.faces), None
 
 
 # ----------------------------------------------------------------------------- methods

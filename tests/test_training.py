@@ -68,6 +68,7 @@ def test_resume_and_export(tmp_path):
     export_main([os.path.join(out, "ckpt.pt"), "--out", str(tmp_path / "w")])
     model = load_model(str(tmp_path / "w"))
     assert model.meta["training"]["steps"] == 6 and model.config["width"] == 32
+    assert model.meta["training"]["validation_step"] == 6
 
 
 def test_ddp_two_cpu_processes(tmp_path):

@@ -50,6 +50,8 @@ def main(argv=None):
     model = PrimitiveTransformer(ModelConfig(**ckpt["config"]))
     model.load_state_dict(ckpt["model"])
     info = dict(ckpt.get("training_info") or {})
+    info["validation_step"] = info.pop("steps", None)  # the step of the latest validation
+    info["steps"] = ckpt["step"]
     info["training_minutes"] = round(ckpt.get("elapsed_s", 0.0) / 60, 1)
     run_config = os.path.join(os.path.dirname(os.path.abspath(args.checkpoint)), "config.json")
     if os.path.exists(run_config):  # how the run was started: the exact command line
