@@ -186,8 +186,7 @@ def evaluate(item, args):
     name, v, f, truth = item
     model = load_model(args.weights)  # cached per process
     settings = pipeline.Settings(n_points=args.points, seed=args.seed)
-    v, f = pipeline.check_mesh(v, f)
-    M = normalize.normalization_matrix(v[np.unique(f)])
+    v, f, M = pipeline.prepare_mesh(v, f)
     vm = normalize.apply(M, v)
     ref, ref_normals = metrics.visible_surface_points(vm, f, metrics.N_SAMPLES, seed=args.seed)
     tp = tl = None

@@ -148,13 +148,19 @@ class Model:
         x = linear(np.concatenate(self._parts(rows), -1), self.p["prim_in"])
         return x + self.p["pos"][start + 1 : start + 1 + len(rows)]
 
-    def _prefix(self, points, normals, cache):
+    def _prefix_tokens(self, points, normals):
+        """The latent tokens followed by <SOS>: (L + 1, C)."""
         lat = self.encode(points, normals)
-        x = np.concatenate([lat, (self.p["sos"] + self.p["pos"][0])[None]], 0)
-        T, L = len(x), self.n_latents
+        return np.concatenate([lat, (self.p["sos"] + self.p["pos"][0])[None]], 0)
+
+    def _mask(self, T):
+        """Prefix-LM mask over T tokens: latents see each other, the rest is causal."""
         i = np.arange(T)
-        mask = (i[None, :] <= i[:, None]) | (i[None, :] < L)
-        return self._trunk(x, cache, mask)[-1]
+        return (i[None, :] <= i[:, None]) | (i[None, :] < self.n_latents)
+
+    def _prefix(self, points, normals, cache):
+        x = self._prefix_tokens(points, normals)
+        return self._trunk(x, cache, self._mask(len(x)))[-1]
 
     # -- heads -------------------------------------------------------------------------
     def eos_probability(self, f):
@@ -174,12 +180,8 @@ class Model:
     def features(self, points, normals, rows):
         """Uncached trunk features at SOS and after each row: (n + 1, C)."""
         rows = np.asarray(rows, dtype=np.int64).reshape(-1, 10)
-        lat = self.encode(points, normals)
-        seq = np.concatenate([self.p["sos"][None], linear(np.concatenate(self._parts(rows), -1), self.p["prim_in"])], 0)
-        x = np.concatenate([lat, seq + self.p["pos"][: len(rows) + 1]], 0)
-        i = np.arange(len(x))
-        mask = (i[None, :] <= i[:, None]) | (i[None, :] < self.n_latents)
-        return self._trunk(x, None, mask)[self.n_latents :]
+        x = np.concatenate([self._prefix_tokens(points, normals), self._token(rows, 0)], 0)
+        return self._trunk(x, None, self._mask(len(x)))[self.n_latents :]
 
     def logits(self, points, normals, rows):
         """Full (uncached) forward, same outputs as the torch model's forward for one cloud."""

@@ -102,6 +102,15 @@ class Result:
 
 def check_mesh(vertices, faces):
     """Validated float64 vertices and int64 triangles, or InputError with a one-line reason."""
+    v, f, _ = prepare_mesh(vertices, faces)
+    return v, f
+
+
+def prepare_mesh(vertices, faces):
+    """check_mesh plus the model frame: (vertices, faces, 4x4 input -> model frame).
+
+    The frame comes from the vertices the faces use, found once for both jobs.
+    """
     try:
         v = np.asarray(vertices, dtype=np.float64)
         f = np.asarray(faces, dtype=np.int64)
@@ -126,7 +135,11 @@ def check_mesh(vertices, faces):
     sv = np.linalg.svd(centred[:: max(1, len(centred) // 20000)], compute_uv=False)
     if len(sv) < 3 or sv[2] <= FLAT_RATIO * sv[0]:
         raise InputError("the mesh is flat (a single triangle or a plane); primitives need a 3D shape")
-    return v, f
+    try:
+        M = normalize.normalization_matrix(used)
+    except ValueError as exc:  # tiny for its distance from the origin: float64 cannot resolve it
+        raise InputError(f"{exc} at this distance from the origin; move it nearer or scale it up") from None
+    return v, f, M
 
 
 def abstract_mesh(vertices, faces, settings: Settings | None = None, model=None) -> Result:
@@ -138,11 +151,7 @@ def abstract_mesh(vertices, faces, settings: Settings | None = None, model=None)
     settings = settings or Settings()
     settings.check()
     t0 = time.perf_counter()
-    v, f = check_mesh(vertices, faces)
-    try:
-        M = normalize.normalization_matrix(v[np.unique(f)])
-    except ValueError as exc:  # tiny for its distance from the origin: float64 cannot resolve it
-        raise InputError(f"{exc} at this distance from the origin; move it nearer or scale it up") from None
+    v, f, M = prepare_mesh(vertices, faces)
     count = max(settings.n_points, DENSE_SAMPLES) if settings.outer_only else settings.n_points
     try:
         points, normals = sample_mesh_surface(normalize.apply(M, v), f, count, seed=settings.seed)
