@@ -235,3 +235,19 @@ def test_panel_counts_what_the_operator_will_take(tiny):
     with bpy.context.temp_override(selected_objects=[chair, *prims]):
         panel.draw(SimpleNamespace(layout=layout), bpy.context)
     assert labels == ["1 object to abstract"]
+
+
+def test_rerun_keeps_primitives_linked_elsewhere(tiny):
+    bpy.ops.mesh.primitive_monkey_add()
+    suzanne = bpy.context.active_object
+    run_abstract([suzanne], **FAST)
+    _, prims = primitives_of("Suzanne")
+    kept = bpy.data.collections.new("Blockout")
+    bpy.context.scene.collection.children.link(kept)
+    kept.objects.link(prims[0])  # the artist reuses one part elsewhere
+    name = prims[0].name
+    run_abstract([suzanne], seed=2, **FAST)
+    obj = bpy.data.objects.get(name)
+    assert obj is not None and [c.name for c in obj.users_collection] == ["Blockout"]
+    _, new = primitives_of("Suzanne")
+    assert len(new) == FAST["max_primitives"] and obj not in new

@@ -20,6 +20,7 @@ import os
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
 
 import numpy as np
 
@@ -199,6 +200,8 @@ def _usage_error(args, files, many):
         return f"two inputs are called {os.path.basename(again[0])}: their outputs would overwrite each other"
     if isinstance(args.glb, str) and not many and os.path.splitext(args.glb)[1].lower() not in MESH_FORMATS:
         return f"--glb {args.glb}: unknown mesh format (use {', '.join(MESH_FORMATS)})"
+    if isinstance(args.png, str) and not many and os.path.splitext(args.png)[1].lower() != ".png":
+        return f"--png {args.png}: the picture is written as PNG, name it .png"
     from .core.pipeline import InputError
 
     try:
@@ -244,11 +247,24 @@ def main(argv=None):
         args.glb = stem + ".glb" if args.glb is True else args.glb
         args.png = stem + ".png" if args.png is True else args.png
     jobs = args.jobs or os.cpu_count() or 1
-    if len(files) > 1 and jobs > 1:
-        with ProcessPoolExecutor(min(jobs, len(files))) as pool:
-            outcomes = list(pool.map(run_one, files, [args] * len(files), [many] * len(files)))
-    else:
-        outcomes = [run_one(f, args, many) for f in files]
+    failed = 0
+    try:
+        if len(files) > 1 and jobs > 1:
+            with ProcessPoolExecutor(min(jobs, len(files))) as pool:
+                outcomes = pool.map(run_one, files, [args] * len(files), [many] * len(files))
+                failed = _report(outcomes)
+        else:
+            failed = _report(run_one(f, args, many) for f in files)
+    except BrokenProcessPool:  # a worker was killed (usually for memory); the rest cannot finish
+        print("error: a worker process died (out of memory?); run again with fewer -j jobs", file=sys.stderr)
+        return 1
+    return 1 if failed else 0
+
+
+def _report(outcomes):
+    """Print each file's line as soon as it is done (in input order); -> number failed."""
+    failed = 0
     for ok, line in outcomes:
-        print(line, file=sys.stdout if ok else sys.stderr)
-    return 0 if all(ok for ok, _ in outcomes) else 1
+        print(line, file=sys.stdout if ok else sys.stderr, flush=True)
+        failed += not ok
+    return failed

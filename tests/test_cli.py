@@ -118,6 +118,7 @@ def test_png_writes_a_picture(meshes, tiny_weights, tmp_path):
     (["box.ply", "sub/box.ply"], "two inputs are called box.ply"),  # out/box.json twice, silently
     (["box.ply", "ball.off", "-o", "FILE"], "is a file; several inputs need an output folder"),  # was a traceback
     (["box.ply", "--glb", "x.fbx"], "unknown mesh format"),  # was found after the JSON was written
+    (["box.ply", "--png", "x.jpg"], "name it .png"),  # was PNG bytes in a .jpg file
     (["box.ply", "ball.off", "--points", "10"], "n_points must be between 256 and 200000"),  # was one line per file
 ])
 def test_command_problems_stop_before_any_work(meshes, tmp_path, capsys, extra, message):
@@ -155,6 +156,27 @@ def test_an_unexpected_failure_is_one_line_and_the_batch_goes_on(meshes, tmp_pat
     args = cli.build_parser().parse_args(["abstract", str(meshes / "box.ply"), "-o", str(tmp_path / "x.json")])
     ok, line = cli.run_one(str(meshes / "box.ply"), args, many=False)
     assert not ok and line.endswith("error: internal error (KeyError: 'boom')")
+
+
+def test_a_killed_worker_is_one_line(meshes, tiny_weights, tmp_path, monkeypatch, capsys):
+    class DyingPool:  # what the executor does when the OOM killer takes a worker
+        def __init__(self, *a, **k):
+            pass
+
+        def __enter__(self):
+            return self
+
+        def __exit__(self, *exc):
+            return False
+
+        def map(self, *a, **k):
+            raise cli.BrokenProcessPool("A process in the process pool was terminated abruptly")
+
+    monkeypatch.setenv("PRIMITIVE_ANYTHING_WEIGHTS", str(tiny_weights))
+    monkeypatch.setattr(cli, "ProcessPoolExecutor", DyingPool)
+    code = cli.main(["abstract", str(meshes / "box.ply"), str(meshes / "ball.off"), "-o", str(tmp_path / "out"), "-j", "2"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 1 and len(err) == 1 and "worker process died" in err[0], err
 
 
 def test_a_broken_model_is_one_line_before_any_file(meshes, tmp_path):

@@ -116,8 +116,13 @@ def remove_collection(coll):
     """Delete a result collection's primitives (and their meshes), then the collection.
 
     Anything else the artist put in it survives: the collection is then kept, untagged.
+    A primitive the artist also linked into another collection is theirs now: it is only
+    unlinked from this one.
     """
     for obj in [o for o in coll.objects if is_primitive(o)]:
+        if len(obj.users_collection) > 1:
+            coll.objects.unlink(obj)
+            continue
         mesh = obj.data
         bpy.data.objects.remove(obj)
         if mesh.users == 0:
