@@ -10,7 +10,7 @@ Methods, each scored in the model frame with metrics.score (DESIGN_NOTES section
     refined    the same decoded tokens, then the pipeline's own post-processing
     box        one oriented bounding box of the reference points (the floor)
 
-Synthetic objects come from ``training.corpus.make_sample`` with seeds >= 10_000_000
+Synthetic objects come from ``training.corpus.make_sample`` with seeds >= 10_500_000
 (never used for training); their true primitives are known, so RI / VOI / SC are
 reported too.  Meshes given with --meshes are read in place, never copied.
 
@@ -35,7 +35,7 @@ from primitive_anything_addon.core import normalize, pipeline  # noqa: E402
 from primitive_anything_addon.core.primitives import Assembly, decompose_matrix  # noqa: E402
 from primitive_anything_addon.core.sampling import sample_union_surface  # noqa: E402
 
-TEST_SEED = 10_000_000
+TEST_SEED = 10_500_000  # held out from training (data.py) and apart from its validation seeds
 MESH_SUFFIXES = (".obj", ".glb", ".gltf", ".ply", ".stl", ".off")
 METHODS = ("model", "refined", "box")
 SHAPE_KEYS = ("chamfer", "emd", "hausdorff", "voxel_iou")

@@ -26,7 +26,7 @@ from primitive_anything_addon.core.refine import refine  # noqa: E402
 from primitive_anything_addon.core.sampling import sample_union_surface  # noqa: E402
 from primitive_anything_addon.core.tokenizer import decode, encode  # noqa: E402
 
-TEST_SEED = 10_000_000  # corpus seeds from here on are held out from training
+TEST_SEED = 10_500_000  # held out from training (data.py) and apart from its validation seeds
 
 
 def perturbed(a: Assembly, seed, dt=0.015, dr=0.03, ds=0.06):

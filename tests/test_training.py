@@ -69,6 +69,8 @@ def test_resume_and_export(tmp_path):
     model = load_model(str(tmp_path / "w"))
     assert model.meta["training"]["steps"] == 6 and model.config["width"] == 32
     assert model.meta["training"]["validation_step"] == 6
+    segments = model.meta["training"]["segments"]  # both command lines: the record covers the whole run
+    assert [s["start_step"] for s in segments] == [0, 4] and "--steps 6" in segments[1]["command"]
 
 
 def test_ddp_two_cpu_processes(tmp_path):

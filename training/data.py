@@ -12,7 +12,7 @@ import torch
 from primitive_anything_addon.core.sampling import farthest_point_order
 
 TRAIN_SEED_BASE = 1_000_000_000  # training seeds: data_seed * BASE + index (data_seed >= 1)
-VALIDATION_SEED = 10_000_000  # held-out objects: VALIDATION_SEED + k (also used by bench/)
+VALIDATION_SEED = 10_000_000  # held-out objects: VALIDATION_SEED + k; bench/ tests on 10_500_000 + k
 
 
 def train_seed(data_seed, index):

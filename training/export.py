@@ -39,6 +39,14 @@ def export_model(model, out_dir, training_info=None, dtype=np.float16):
     return meta
 
 
+def _as_module(command):
+    """sys.argv[0] under ``python -m`` is the script's path; write the command as typed."""
+    script, _, rest = command.partition(" ")
+    if script.endswith(os.path.join("training", "train.py")):
+        return "python -m training.train " + rest
+    return command
+
+
 def main(argv=None):
     from training.model import ModelConfig, PrimitiveTransformer
 
@@ -54,13 +62,12 @@ def main(argv=None):
     info["steps"] = ckpt["step"]
     info["training_minutes"] = round(ckpt.get("elapsed_s", 0.0) / 60, 1)
     run_config = os.path.join(os.path.dirname(os.path.abspath(args.checkpoint)), "config.json")
-    if os.path.exists(run_config):  # how the run was started: the exact command line
+    if os.path.exists(run_config):  # how the run was made: the exact command line of each segment
         with open(run_config, encoding="utf-8") as fh:
-            command = json.load(fh).get("command") or ""
-        script, _, rest = command.partition(" ")
-        if script.endswith(os.path.join("training", "train.py")):  # sys.argv[0] under python -m
-            command = "python -m training.train " + rest
-        info["command"] = command
+            run = json.load(fh)
+        segments = run.get("segments") or [{"command": run.get("command") or "", "start_step": 0}]
+        info["segments"] = [{**seg, "command": _as_module(seg["command"])} for seg in segments]
+        info["command"] = info["segments"][-1]["command"]
     meta = export_model(model, args.out, info)
     print(f"wrote {args.out}: {meta['parameters']:,} parameters")
 

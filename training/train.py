@@ -145,8 +145,16 @@ def main(argv=None):
 
     log_path = os.path.join(args.out, "log.jsonl")
     if rank == 0:
-        with open(os.path.join(args.out, "config.json"), "w") as fh:
-            json.dump({"model": cfg.to_dict(), "args": vars(args), "command": " ".join(sys.argv)}, fh, indent=2)
+        # Every segment's command line is kept: a resumed run's record must say how all of it was made.
+        config_path, segments = os.path.join(args.out, "config.json"), []
+        if ckpt and os.path.exists(config_path):
+            with open(config_path) as fh:
+                old = json.load(fh)
+            segments = old.get("segments") or [{"command": old.get("command", ""), "start_step": 0}]
+        command = " ".join(sys.argv if argv is None else ["python -m training.train", *argv])
+        segments.append({"command": command, "start_step": step})
+        with open(config_path, "w") as fh:
+            json.dump({"model": cfg.to_dict(), "args": vars(args), "command": command, "segments": segments}, fh, indent=2)
         print(f"model {model.num_params() / 1e6:.2f}M parameters, resuming at step {step}, data index {data_base}", flush=True)
 
     segment_start, t_start, t_ckpt = step, time.time(), time.time()
