@@ -20,13 +20,48 @@ _BISECTION_STEPS = 16  # log-bracket halvings: distance error < 2e-5 on [0.02, 0
 def local_points(assembly: Assembly, points):
     """Points in every primitive's local frame, world units.  (m, 3) -> (m, n, 3)."""
     R = assembly.rotations()  # (n, 3, 3)
-    d = np.asarray(points, dtype=np.float64)[:, None, :] - assembly.translation[None]  # (m, n, 3)
-    return np.einsum("nji,mnj->mni", R, d)
+    n = len(R)
+    # u = R^T (p - t) for all pairs as one (m, 3) @ (3, 3n) product: an einsum over the
+    # (m, n, 3) differences is ~30x slower and this runs in every score evaluation.
+    u = np.asarray(points, dtype=np.float64).reshape(-1, 3) @ R.transpose(1, 0, 2).reshape(3, 3 * n)
+    u = u.reshape(-1, n, 3)
+    u -= np.einsum("nj,nji->ni", assembly.translation, R)[None]
+    return u
+
+
+def norm3(v):
+    """Euclidean norm over the last axis (length 2 or 3): ~7x faster than np.linalg.norm there."""
+    sq = v[..., 0] * v[..., 0] + v[..., 1] * v[..., 1]
+    if v.shape[-1] == 3:
+        sq += v[..., 2] * v[..., 2]
+    return np.sqrt(sq)
+
+
+def box_sdf(u, s):
+    """Exact signed distance to boxes of half-extents s, elementwise over (..., 3)."""
+    q = np.abs(u) - s
+    inside = np.minimum(np.maximum(np.maximum(q[..., 0], q[..., 1]), q[..., 2]), 0.0)
+    np.maximum(q, 0.0, out=q)
+    return norm3(q) + inside
+
+
+def contains(assembly: Assembly, points):
+    """Inside-or-on test of every point against every primitive, as ``Assembly.contains``
+    (margin 0) but ~5x faster (it runs in every score evaluation).  (m, 3) -> (m, n) bool."""
+    q = local_points(assembly, points)
+    q /= np.maximum(assembly.scale, MIN_SCALE)[None]
+    x2, y2, z2 = q[..., 0] ** 2, q[..., 1] ** 2, q[..., 2] ** 2
+    radial = x2 + y2
+    k = assembly.kinds[None]
+    box = np.maximum(np.maximum(x2, y2), z2) <= 1.0
+    cyl = (radial <= 1.0) & (z2 <= 1.0)
+    ell = radial + z2 <= 1.0
+    return np.where(k == CUBOID, box, np.where(k == CYLINDER, cyl, ell))
 
 
 def _onto_ellipse(c, s):
     """Radially rescale points onto |c / s| = 1 (removes the bisection's last rounding)."""
-    k = np.linalg.norm(c / s, axis=-1)
+    k = norm3(c / s)
     return c / np.maximum(k, _TINY)[:, None]
 
 
@@ -44,28 +79,28 @@ def _ellipse_projection(v, s, steps=_BISECTION_STEPS):
     # Bisect on y = log(tau + min s^2): the root can sit arbitrarily close to the pole
     # (points near the centre), where a linear bracket would need ~40 halvings.
     lo = np.log(1e-12 * s2.max(-1))
-    hi = np.log(s.max(-1) * np.linalg.norm(v, axis=-1) + pole + 1e-12)
-    sv = s * v
+    hi = np.log(s.max(-1) * norm3(v) + pole + 1e-12)
+    sv = [np.ascontiguousarray(x) for x in (s * v).T]  # per component: no small-axis reductions
+    s2c = [np.ascontiguousarray(x) for x in s2.T]
     for _ in range(steps):
         mid = 0.5 * (lo + hi)
-        f = ((sv / ((np.exp(mid) - pole)[:, None] + s2)) ** 2).sum(-1)
+        base = np.exp(mid) - pole
+        f = sum((a / (base + b)) ** 2 for a, b in zip(sv, s2c))
         above = f > 1.0
         lo = np.where(above, mid, lo)
         hi = np.where(above, hi, mid)
     tau = np.exp(0.5 * (lo + hi)) - pole
     c = _onto_ellipse(s2 * v / (tau[:, None] + s2), s)
-    inside = ((v / s) ** 2).sum(-1) < 1.0
-    sdf = np.where(inside, -1.0, 1.0) * np.linalg.norm(v - c, axis=-1)
+    inside = norm3(v / s) < 1.0
+    sdf = np.where(inside, -1.0, 1.0) * norm3(v - c)
     n = c / s2
-    n /= np.maximum(np.linalg.norm(n, axis=-1, keepdims=True), _TINY)
+    n /= np.maximum(norm3(n), _TINY)[:, None]
     return sdf, c, n
 
 
 def _box(u, s):
     q = np.abs(u) - s
-    outside = np.linalg.norm(np.maximum(q, 0.0), axis=-1)
-    inside = np.minimum(q.max(-1), 0.0)
-    sdf = outside + inside
+    sdf = box_sdf(u, s)
     c = np.clip(u, -s, s)
     k = np.argmax(q, axis=-1)  # nearest face when inside
     rows = np.arange(len(u))
@@ -114,47 +149,77 @@ def closest(kinds, scale, u):
         if len(idx):
             sdf[idx], c[idx], face[idx] = fn(u[idx], s[idx])
     gap = u - c
-    length = np.linalg.norm(gap, axis=-1)
+    length = norm3(gap)
     out = (sdf > 0) & (length > 1e-9)
     normal = np.where(out[:, None], gap / np.maximum(length, _TINY)[:, None], face)
-    normal /= np.maximum(np.linalg.norm(normal, axis=-1, keepdims=True), _TINY)
+    normal /= np.maximum(norm3(normal), _TINY)[:, None]
     return sdf, c, normal
+
+
+def _radial_bounds(u, s):
+    """Bounds on the signed distance to the ellipse / ellipsoid |x / s| = 1 from its level k = |u / s|.
+
+    kE + |k - 1| min(s) B lies inside E (k < 1) or inside kE (k > 1), and u / k is on the
+    surface, so (k - 1) min(s) <= sdf <= (1 - 1 / k) |u| (both negative inside).
+    u, s (..., d) -> lower, upper (...)
+    """
+    k = np.maximum(norm3(u / s), _TINY)
+    lo = (k - 1.0) * s.min(-1)
+    hi = (1.0 - 1.0 / k) * norm3(u)
+    return np.minimum(lo, hi), hi
+
+
+def _curved_bounds(kind, u, s):
+    """Cheap lower and upper bounds on a cylinder's or ellipsoid's signed distance.  (m, k) each."""
+    if kind == ELLIPSOID:
+        return _radial_bounds(u, s)
+    lo, hi = _radial_bounds(u[..., :2], s[..., :2])
+    dz = np.abs(u[..., 2]) - s[..., 2]
+
+    def combine(dr):  # the cylinder's sdf is non-decreasing in the radial distance
+        return np.hypot(np.maximum(dr, 0.0), np.maximum(dz, 0.0)) + np.minimum(np.maximum(dr, dz), 0.0)
+
+    return combine(lo), combine(hi)
 
 
 def signed_distance(assembly: Assembly, points, exact=True):
     """(m, n) signed distance of every point to every primitive's surface (negative inside).
 
     With ``exact=False`` the curved primitives are only solved where they could be the
-    nearest one: a pair whose bounding-sphere bound |u| - radius already exceeds the row's
-    best cuboid distance gets that bound instead (a lower bound, so every row's minimum and
-    argmin stay exact; the other entries do not).
+    nearest one: a pair whose cheap lower bound (``_curved_bounds``) already exceeds the
+    row's best upper bound gets that lower bound instead (so every row's minimum and argmin
+    stay exact; the other entries do not).
     """
     points = np.asarray(points, dtype=np.float64)
     out = np.empty((len(points), len(assembly)))
-    best = np.full(len(points), np.inf)
-    for kind in sorted(np.unique(assembly.kinds)):  # cuboids first: they set ``best`` cheaply
+    curved = []
+    best = np.full(len(points), np.inf)  # an upper bound of each row's minimum
+    for kind in sorted(np.unique(assembly.kinds)):
         cols = np.flatnonzero(assembly.kinds == kind)
         sub = assembly.subset(cols)
         u = local_points(sub, points)  # (m, k, 3)
         s = np.maximum(sub.scale, MIN_SCALE)[None]
         if kind == CUBOID:  # closed form, no closest point needed
-            q = np.abs(u) - s
-            d = np.linalg.norm(np.maximum(q, 0.0), axis=-1) + np.minimum(q.max(-1), 0.0)
+            d = box_sdf(u, s)
             out[:, cols] = d
             best = np.minimum(best, d.min(1))
             continue
-        if kind == CYLINDER:
-            radius = np.hypot(s[..., :2].max(-1), s[..., 2])
+        s = np.broadcast_to(s, u.shape)
+        lo, hi = (None, None) if exact else _curved_bounds(kind, u, s)
+        if hi is not None:
+            best = np.minimum(best, hi.min(1))
+        curved.append((kind, cols, u, s, lo))
+    for kind, cols, u, s, lo in curved:
+        if exact:
+            todo = np.ones(u.shape[:2], dtype=bool)
+            d = np.empty(u.shape[:2])
         else:
-            radius = s.max(-1)
-        bound = np.linalg.norm(u, axis=-1) - radius  # (m, k)
-        todo = np.ones(bound.shape, dtype=bool) if exact else bound <= np.maximum(best, 0.0)[:, None]
-        d = bound.copy()
+            todo = lo <= best[:, None]
+            d = lo
         if todo.any():
-            sdf, _, _ = closest(np.full(int(todo.sum()), kind), np.broadcast_to(s, u.shape)[todo], u[todo])
+            sdf, _, _ = closest(np.full(int(todo.sum()), kind), s[todo], u[todo])
             d[todo] = sdf
         out[:, cols] = d
-        best = np.minimum(best, d.min(1))
     return out
 
 

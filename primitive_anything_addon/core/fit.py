@@ -20,31 +20,56 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .distance import closest, signed_distance
+from .distance import closest, contains, norm3, signed_distance
 from .primitives import CUBOID, CYLINDER, ELLIPSOID, Assembly
 from .sampling import CONTACT_EPS
 
 SAMPLE_BUDGET = 3000  # quadrature points over the whole assembly
 MIN_PER_PRIMITIVE, MAX_PER_PRIMITIVE = 48, 192
-_NN_PAIRS = 4_000_000  # point pairs per brute-force nearest-neighbour block (32 MB)
+_NN_PAIRS = 262_144  # point pairs per brute-force nearest-neighbour block (1 MB: stays in cache)
 
 
-def nearest(a, b):
+def nearest(a, b, exact=True):
     """Nearest point of ``b`` for each point of ``a``, brute force in blocks of bounded memory.
 
     (k, 3), (m, 3) -> index (k,), distance (k,).  NumPy only: metrics.nearest falls back to it.
+    exact=False may pick, among neighbours equally near up to float32 rounding (~1e-7 of
+    the squared size), another than the nearest (the scores do not care; ~2x faster).
     """
-    a = np.asarray(a, dtype=np.float64)
-    b = np.asarray(b, dtype=np.float64)
-    bb = (b * b).sum(1)
-    idx = np.empty(len(a), dtype=np.int64)
-    step = max(1, _NN_PAIRS // max(1, len(b)))
+    a = np.asarray(a, dtype=np.float64).reshape(-1, 3)
+    b = np.asarray(b, dtype=np.float64).reshape(-1, 3)
+    idx = np.zeros(len(a), dtype=np.int64)
+    if len(a) == 0 or len(b) == 0:
+        return idx, np.full(len(a), np.inf)
+    # |a - b|^2 - |a|^2 = [a, 1] . [-2 b, |b|^2] as one float32 product: ~4x faster than
+    # float64 with temporaries, and this runs in every score evaluation.  With ``exact``,
+    # rows whose float32 minimum is within rounding of another entry are settled in float64.
+    c = b.mean(0)
+    bc, ac = b - c, a - c
+    B = np.concatenate([-2.0 * bc.T, (bc * bc).sum(1)[None]]).astype(np.float32)
+    A = np.ones((len(a), 4), dtype=np.float32)
+    A[:, :3] = ac
+    reach = np.sqrt((ac * ac).sum(1).max()) + np.sqrt((bc * bc).sum(1).max())
+    tol = 32.0 * np.finfo(np.float32).eps * reach * reach
+    step = max(1, _NN_PAIRS // len(b))
     for i in range(0, len(a), step):
-        blk = a[i : i + step]
-        d2 = bb[None, :] - 2.0 * blk @ b.T  # |a|^2 is constant per row
-        idx[i : i + step] = np.argmin(d2, axis=1)
-    dist = np.linalg.norm(a - b[idx], axis=1)
-    return idx, dist
+        d2 = A[i : i + step] @ B
+        j = np.argmin(d2, axis=1)
+        if not exact:
+            idx[i : i + step] = j
+            continue
+        close = d2 <= (d2[np.arange(len(j)), j] + tol)[:, None]
+        tied = np.flatnonzero(np.count_nonzero(close, axis=1) > 1)
+        if len(tied):
+            r, k = np.nonzero(close[tied])
+            e = ac[i + tied[r]] - bc[k]
+            true_d2 = (e * e).sum(1)
+            order = np.lexsort((true_d2, r))  # per row, the exactly nearest candidate first
+            first = np.flatnonzero(np.r_[True, r[order][1:] != r[order][:-1]])
+            j[tied[r[order][first]]] = k[order][first]
+        idx[i : i + step] = j
+    d = a - b[idx]
+    return idx, np.sqrt(d[:, 0] ** 2 + d[:, 1] ** 2 + d[:, 2] ** 2)
 
 
 # ----------------------------------------------------------------------------- quadrature
@@ -186,10 +211,10 @@ def evaluate(assembly: Assembly, layout: Layout, points, all_samples=False) -> E
     s = assembly.scale[o]
     x = assembly.translation[o] + np.einsum("kij,kj->ki", R, layout.q * s)
     normal = np.einsum("kij,kj->ki", R, layout.nc / s)
-    normal /= np.maximum(np.linalg.norm(normal, axis=1, keepdims=True), 1e-12)
+    normal /= np.maximum(norm3(normal), 1e-12)[:, None]
     weight = area_weights(assembly.kinds[o], s, layout.q, layout.nc) / layout.count
 
-    cover = assembly.contains(x + CONTACT_EPS * normal)  # (K, n)
+    cover = contains(assembly, x + CONTACT_EPS * normal)  # (K, n)
     cover[np.arange(len(o)), o] = False
     outer = ~cover.any(1)
 
@@ -197,7 +222,7 @@ def evaluate(assembly: Assembly, layout: Layout, points, all_samples=False) -> E
     nn_dist = np.zeros(len(o))
     rows = np.arange(len(o)) if all_samples else np.flatnonzero(outer)
     if len(rows):
-        nn[rows], nn_dist[rows] = nearest(x[rows], points)
+        nn[rows], nn_dist[rows] = nearest(x[rows], points, exact=False)
 
     sd = signed_distance(assembly, points, exact=all_samples)  # (m, n)
     own = np.argmin(sd, axis=1)
