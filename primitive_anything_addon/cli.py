@@ -93,7 +93,7 @@ def _settings(args):
     from .core.pipeline import Settings
 
     return Settings(n_points=args.points, seed=args.seed, temperature=args.temperature, top_k=args.top_k, top_p=args.top_p,
-                    max_primitives=args.max_primitives, quality=args.quality, refine=not args.no_refine,
+                    max_primitives=args.max_primitives, quality=args.quality, attempts=args.attempts, refine=not args.no_refine,
                     refine_strength=args.refine_strength, symmetry=not args.no_symmetry, snap=not args.no_snap,
                     complete=not args.no_complete)
 
@@ -153,6 +153,7 @@ def build_parser():
     a.add_argument("--top-p", type=float, default=1.0)
     a.add_argument("--max-primitives", type=int, default=64)
     a.add_argument("--quality", choices=("fast", "best"), default="fast")
+    a.add_argument("--attempts", type=int, default=4, help="answers the model makes; the best-fitting one is kept (default 4)")
     a.add_argument("--no-refine", action="store_true")
     a.add_argument("--refine-strength", type=float, default=1.0)
     a.add_argument("--no-symmetry", action="store_true")

@@ -43,6 +43,7 @@ def parse_args(argv):
     ap.add_argument("--points", dest="n_points", type=int, help="surface points")
     ap.add_argument("--max-primitives", type=int)
     ap.add_argument("--quality", choices=("fast", "best"))
+    ap.add_argument("--attempts", type=int, help="answers the model makes; the best-fitting one is kept")
     ap.add_argument("--temperature", type=float)
     ap.add_argument("--top-k", type=int)
     ap.add_argument("--top-p", type=float)
@@ -112,7 +113,7 @@ def file_stem(name, taken):
 
 
 def operator_kwargs(args):
-    names = ("seed", "n_points", "max_primitives", "quality", "temperature", "top_k", "top_p",
+    names = ("seed", "n_points", "max_primitives", "quality", "attempts", "temperature", "top_k", "top_p",
              "refine_strength", "refine", "symmetry", "snap", "complete", "parent_to_source", "hide_source", "color_per_primitive")
     return {n: getattr(args, n) for n in names if getattr(args, n) is not None}
 

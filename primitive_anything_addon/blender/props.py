@@ -46,6 +46,10 @@ def setting_properties(options):
         "quality": EnumProperty(
             name="Quality", items=QUALITY_ITEMS, default="fast", options=options,
             description="Speed against fidelity"),
+        "attempts": IntProperty(
+            name="Attempts", default=4, min=1, max=16, options=options,
+            description="Let the model answer this many times (the first as set, the others sampled) "
+                        "and keep the answer that fits the surface best"),
         "refine": BoolProperty(
             name="Refine", default=True, options=options,
             description="Fit each primitive's transform to the surface after the model has placed it"),
@@ -117,7 +121,7 @@ def core_settings(src):
 
     return Settings(
         n_points=src.n_points, seed=src.seed, temperature=src.temperature, top_k=src.top_k,
-        top_p=src.top_p, max_primitives=src.max_primitives, quality=src.quality,
+        top_p=src.top_p, max_primitives=src.max_primitives, quality=src.quality, attempts=src.attempts,
         refine=src.refine, refine_strength=src.refine_strength, symmetry=src.symmetry, snap=src.snap,
         complete=src.complete,
     )

@@ -23,6 +23,7 @@ def draw_sampling(layout, s):
 def draw_model(layout, s):
     layout.prop(s, "max_primitives")
     layout.prop(s, "quality")
+    layout.prop(s, "attempts")
     row = layout.row(align=True)
     row.prop(s, "refine")
     sub = row.row(align=True)

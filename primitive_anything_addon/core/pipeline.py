@@ -20,6 +20,11 @@ from .visibility import DENSE_SAMPLES, outer_surface_mask
 MAX_COORDINATE = 1e18  # beyond this, float64 areas lose all precision
 FLAT_RATIO = 1e-6  # thickness / size below which a mesh counts as flat
 QUALITY_MODES = ("fast", "best")
+MAX_ATTEMPTS = 16
+# The sampled attempts when the user decodes greedily: varied enough to escape the greedy
+# answer's mistakes (a part missed, one box over several parts), not so hot that they fall apart.
+ATTEMPT_TEMPERATURE, ATTEMPT_TOP_P = 0.7, 0.9
+SELECTION_POINTS = 2048  # input points the attempts are compared on (i.i.d., so the first ones)
 
 
 class InputError(ValueError):
@@ -36,6 +41,8 @@ class Settings:
     temperature, top_k, top_p : decoding (temperature 0 = greedy)
     max_primitives : upper bound on the result's size
     quality : "fast" (one pass) or "best" (best of several candidates per step)
+    attempts : whole answers decoded (the first as the decoding settings say, the others
+        sampled); the one that fits the input points best is kept
     refine, refine_strength : geometric refinement after decoding
     symmetry : detect a mirror plane and make the result exactly symmetric
     snap : close small gaps between parts that nearly touch
@@ -51,6 +58,7 @@ class Settings:
     max_primitives: int = 64
     quality: str = "fast"
     candidates: int = 5
+    attempts: int = 4
     refine: bool = True
     refine_strength: float = 1.0
     symmetry: bool = True
@@ -65,6 +73,8 @@ class Settings:
             raise InputError(f"quality must be one of {', '.join(QUALITY_MODES)}, not {self.quality!r}")
         if not 256 <= self.n_points <= 200_000:
             raise InputError("n_points must be between 256 and 200000")
+        if isinstance(self.attempts, bool) or int(self.attempts) != self.attempts or not 1 <= self.attempts <= MAX_ATTEMPTS:
+            raise InputError(f"attempts must be a whole number from 1 to {MAX_ATTEMPTS}, not {self.attempts!r}")
         if not 1 <= self.max_primitives <= 144:
             raise InputError("max_primitives must be between 1 and 144")
         if isinstance(self.seed, bool) or int(self.seed) != self.seed or self.seed < 0:
@@ -72,12 +82,14 @@ class Settings:
         if self.temperature < 0 or not 0 < self.top_p <= 1 or self.top_k < 0:
             raise InputError("temperature >= 0, top_k >= 0 and 0 < top_p <= 1 are required")
 
-    def decode_options(self):
+    def decode_options(self, attempt=0):
+        """Options for one attempt: the first as set; later ones sampled, each with its own seed."""
+        greedy = self.temperature <= 0
         return DecodeOptions(
-            temperature=self.temperature,
+            temperature=ATTEMPT_TEMPERATURE if attempt and greedy else self.temperature,
             top_k=self.top_k,
-            top_p=self.top_p,
-            seed=self.seed,
+            top_p=ATTEMPT_TOP_P if attempt and greedy else self.top_p,
+            seed=self.seed + attempt,
             max_primitives=self.max_primitives,
             candidates=self.candidates if self.quality == "best" else 1,
         )
@@ -180,11 +192,30 @@ def abstract_points(points, normals, settings: Settings | None = None, model=Non
     pick = rng.permutation(len(points))[: model.n_points]
     order = farthest_point_order(points[pick], model.n_latents, rng)
     sub = pick[order]
-    tokens = model.generate(points[sub], normals[sub], settings.decode_options())
-    assembly = decode(tokens)
+    tokens, assembly = best_attempt(model, points, normals, sub, settings)
     timings["model"] = time.perf_counter() - t
     assembly = postprocess_stage(assembly, points, normals, settings, timings)
     return Result(assembly, assembly, np.eye(4), points, normals, tokens, timings)
+
+
+def best_attempt(model, points, normals, sub, settings):
+    """Decode settings.attempts answers from the samples ``sub``; keep the best-fitting one.
+
+    -> (tokens, assembly).  A weak model's greedy answer is often one sample away from a
+    much better one; the fit score (fit.py) is cheap next to refinement and needs no truth.
+    """
+    from .fit import score
+
+    best = None
+    for k in range(settings.attempts):
+        tokens = model.generate(points[sub], normals[sub], settings.decode_options(k))
+        assembly = decode(tokens)
+        if settings.attempts == 1:
+            return tokens, assembly
+        s = score(assembly, points[:SELECTION_POINTS], settings.seed) if len(assembly) else np.inf
+        if best is None or s < best[0]:
+            best = (s, tokens, assembly)
+    return best[1], best[2]
 
 
 def postprocess_stage(assembly, points, normals, settings, timings):
