@@ -231,3 +231,56 @@ def test_the_pipeline_does_not_score_what_it_throws_away(monkeypatch):
     np.testing.assert_array_equal(quick.matrices(), measured.matrices())
     assert len(scored) == calls and calls == 2 and np.isfinite(info["score"]).all()
     assert np.isnan(fast_info["score"]).all()
+
+
+def table():
+    """A top on four legs: one box over all of it fits the top and nothing else."""
+    legs = [[x, y, -0.1] for x in (0.6, -0.6) for y in (0.6, -0.6)]
+    return Assembly([0] * 5, [[0, 0, 0.65]] + legs, np.zeros((5, 3)), [[0.7, 0.7, 0.05]] + [[0.05, 0.05, 0.7]] * 4)
+
+
+def test_volume_split_cuts_a_table_into_top_and_legs():
+    from primitive_anything_addon.core.complete import volume_split
+
+    pts, _ = cloud(table(), 1024)
+    parts = volume_split(pts)
+    assert len(parts) == 5 and sorted(np.concatenate(parts)) == list(range(len(pts)))
+    top = max(parts, key=len)
+    assert (pts[top, 2] > 0.55).all()
+    assert volume_split(cloud(chair().subset([0]), 1024)[0]) [0].size == 1024  # one slab stays whole
+
+
+def test_one_box_over_a_table_is_replaced():
+    """Refinement alone cannot leave this local minimum; replacing the box by the cut-apart
+    parts of its points does (HD of the box: the legs' gaps, ~0.6)."""
+    truth = table()
+    pts, nrm = cloud(truth)
+    ref = cloud(truth, 4000, 8)[0]
+    box = Assembly([0], [[0, 0, -0.05]], [[0, 0, 0]], [[0.65, 0.65, 0.75]])
+    out, info = postprocess(box, pts, nrm)
+    assert chamfer(out, ref) < chamfer(truth, ref) + 0.01
+    assert 5 <= len(out) <= 9
+    for leg in truth.translation[1:, :2]:
+        assert np.linalg.norm(out.translation[:, :2] - leg, axis=1).min() < 0.05
+    p, _, _ = sample_union_surface(out, 4000, 9)
+    assert nearest(p, ref)[1].max() < 0.1 and nearest(ref, p)[1].max() < 0.1
+
+
+def test_an_answer_from_the_points_alone_competes(monkeypatch):
+    """Besides the decoded answer (completed), one built from the points alone is a candidate;
+    the one with the least score + cost * count is kept."""
+    import primitive_anything_addon.core.postprocess as pp
+
+    truth = table()
+    pts, nrm = cloud(truth)
+    ref = cloud(truth, 4000, 8)[0]
+    wrong = Assembly([2, 2], [[0.3, 0.3, -0.6], [-0.3, 0.3, -0.6]], np.zeros((2, 3)), [[0.1, 0.1, 0.1]] * 2)
+    out, info = postprocess(wrong, pts, nrm)
+    assert set(info["worth"]) == {"decoded", "completed", "scratch"}
+    assert info["source"] == min(info["worth"], key=info["worth"].get)
+    assert info["worth"]["scratch"] < info["worth"]["decoded"] - 0.1
+    assert chamfer(out, ref) < chamfer(truth, ref) + 0.01 and len(out) <= 9
+    kept, info = postprocess(truth, pts, nrm)
+    assert info["source"] != "scratch" and len(kept) == 5
+    monkeypatch.setattr(pp, "SCRATCH", False)
+    assert "scratch" not in postprocess(wrong, pts, nrm)[1]["worth"]

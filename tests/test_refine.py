@@ -190,3 +190,17 @@ def test_postprocess_refines_symmetrizes_and_snaps(clouds):
     assert asymmetry(out, plane) < 1e-9
     assert info["score"][1] < info["score"][0] and info["primitives"] == (6, 6)
     assert chamfer(out, ref) < chamfer(start, ref)
+
+
+def test_primitive_cost_removes_a_redundant_duplicate(clouds):
+    """A second, thinner seat inside the first barely changes the fit: without a price per
+    primitive it stays (it helps a little), with the default price it goes."""
+    from primitive_anything_addon.core.refine import PRIMITIVE_COST
+
+    pts, nrm, _ = clouds["chair"]
+    extra = Assembly([0], [[0.0, 0.05, 0.03]], [[0, 0, 0]], [[0.38, 0.3, 0.03]])
+    start = Assembly.concatenate([chair(), extra])
+    free = refine(start, pts, nrm, tolerance=0.0, cost=0.0)
+    priced = refine(start, pts, nrm, tolerance=0.0)
+    assert len(free) == 7 and len(priced) == 6
+    assert score(priced, pts) < score(free, pts) + PRIMITIVE_COST

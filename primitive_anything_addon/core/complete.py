@@ -7,27 +7,30 @@ what is there, so a region of the input can stay bare.  Completion fills it:
     fuller, info = complete(assembly, points, normals)                # model frame
     fuller, info = complete(assembly, points, normals, mirror=plane)  # stays exactly symmetric
 
-Each round:
+First ``REPLACE`` times the worst primitive (its surface on average farther than ``gap``
+from the input, the largest share of the union -> input score: a decoded box spanning a
+whole U shape or a table's legs) is removed and its points are completed afresh (before the
+rounds: filling the gaps around such a box leaves fragments that outlive it).  Then each
+round:
 
 1. uncovered points: farther than ``GAP`` outside the union (exact distances, distance.py);
 2. clusters: their voxels (``VOXEL``), 26-connected.  With a mirror the uncovered points
    and their reflections are clustered together and only the clusters on the plane's
    positive side or across it are kept (the others are their mirror images);
-3. each cluster with at least ``MIN_CLUSTER`` of the points gets a primitive fitted to it
-   alone: a small oriented box of the cluster (principal axes, then turned to shrink it),
-   then the best of box, cylinder and ellipsoid after a few Levenberg-Marquardt steps (a
-   box unless another kind scores clearly better).  A cluster one primitive fits poorly
-   (an L or U shape) is split in two by 2-means, recursively up to ``SPLIT_DEPTH`` levels,
-   where the halves' fits together score clearly better;
+3. each cluster with at least ``MIN_CLUSTER`` of the points is cut into parts where that
+   saves bounding-box volume (``volume_split``: a table's top and legs, an L's arms), and
+   each part gets a primitive fitted to it alone: a small oriented box (principal axes,
+   then turned to shrink it), then the best of box, cylinder and ellipsoid after a few
+   Levenberg-Marquardt steps (a box unless another kind scores clearly better);
 4. the new primitives (with a mirror: with their mirror images) are added, every primitive
-   takes a few LM steps, and primitives that do not pay for themselves are pruned.
+   takes a few LM steps, and primitives (mirror groups) that do not pay for themselves
+   are pruned.
 
-Rounds stop at ``ROUNDS``, at ``max_primitives`` or when nothing is left uncovered.  Then
-``REPLACE`` times the worst primitive (its surface on average farther than ``gap`` from
-the input, the largest share of the union -> input score: a decoded box spanning a whole
-U shape) is removed and its points are completed afresh.  A round or a replacement is
-kept only if the two-sided score (fit.score) falls, so the result never scores worse
-than the input.
+Rounds stop at ``ROUNDS``, at ``max_primitives`` or when nothing is left uncovered.  A
+replacement or round is kept only if it lowers score + ``cost`` * count (fit.score), so
+the result never scores worse than the input by more than the primitives it saves.
+Started from an empty assembly, completion builds an abstraction from the points alone
+(postprocess.py lets that compete with the decoded one).
 """
 from __future__ import annotations
 
@@ -39,7 +42,7 @@ from .canonical import canonicalize
 from .distance import signed_distance
 from .fit import Layout, drop, evaluate
 from .primitives import CUBOID, CYLINDER, ELLIPSOID, Assembly, matrix_to_euler
-from .refine import MAX_POINTS, TOLERANCE, _unit, optimize, prune_primitives
+from .refine import PRIMITIVE_COST, TOLERANCE, _unit, optimize, prune_primitives
 from .symmetry import mirror_partners, symmetrize
 
 GAP = 0.03  # model frame (longest side 1.6): an input point farther than this outside is uncovered
@@ -53,18 +56,18 @@ SETTLE_STEPS = 4  # LM steps on the whole assembly after adding
 PERCENTILE = 2.0  # extents from these percentiles of the projected cluster (outliers)
 MIN_HALF = 0.01  # half-thickness floor of a new primitive (a cluster seen from one side is flat)
 KIND_GAIN = 0.9  # a cylinder or ellipsoid replaces the box if it scores below this times the box
-SPLIT_DEPTH = 2  # halvings of a poorly fitting cluster
-SPLIT_GAIN = 0.8  # keep the halves if their union scores below this times the single fit
-SPLIT_FLOOR = 0.02  # a single fit scoring below this is good enough: no split
+SPLIT_DEPTH = 3  # levels of cuts of a cluster (a table: top | legs, then pairs, then single legs)
+SPLIT_VOLUME = 0.6  # cut when the two sides' boxes take at most this share of the whole's volume
+SPLIT_POINTS = 1024  # a cluster is split on at most this many of its points
 MIN_GAIN = 1e-3  # a round must lower the score by this fraction
 FIT_POINTS = 256  # a cluster is fitted on at most this many of its points (drawn with ``seed``)
 ORIENT_TURNS = 9  # angles tried per axis when shrinking the oriented box
-REPLACE = 1  # worst-primitive replacements tried after the rounds
-_KMEANS_STEPS = 8
+REPLACE = 1  # worst-primitive replacements tried before the rounds
+MAX_POINTS = 4096  # larger inputs are subsampled (with ``seed``): the search needs shape, not density
 
 
 def complete(assembly: Assembly, points, normals=None, *, mirror=None, max_primitives=MAX_PRIMITIVES,
-             rounds=ROUNDS, replace=REPLACE, gap=GAP, tolerance=TOLERANCE, seed=0):
+             rounds=ROUNDS, replace=REPLACE, gap=GAP, tolerance=TOLERANCE, cost=PRIMITIVE_COST, seed=0):
     """Add primitives for the parts of the input that the assembly leaves uncovered.
 
     assembly : Assembly in the model frame (refined; may be empty)
@@ -75,6 +78,8 @@ def complete(assembly: Assembly, points, normals=None, *, mirror=None, max_primi
     rounds, replace : int, add-and-settle rounds and worst-primitive replacements at most
     gap : float, distance outside the union beyond which a point counts as uncovered
     tolerance : float, score increase allowed for pruning after each round
+    cost : float, what one primitive is worth in score: rounds and replacements are kept
+        when they lower score + cost * count, and pruning removes what is worth less
     seed : int, the subsampling of large inputs and clusters, and the quadrature
     returns (Assembly, info) with info = {"rounds": rounds and replacements kept, "added":
     primitives added net (pruning may make it negative), "score": (before, after)}; the
@@ -93,28 +98,30 @@ def complete(assembly: Assembly, points, normals=None, *, mirror=None, max_primi
         normals = None if normals is None else np.asarray(normals)[pick]
     normals = None if normals is None else _unit(normals)
     best = _score(a, points, seed)
-    for _ in range(rounds):
-        new = propose(a, points, normals, mirror=mirror, room=max_primitives - len(a), gap=gap, seed=seed)
-        if len(new) == 0:
-            break
-        cand = settle(a, new, points, normals, mirror=mirror, tolerance=tolerance, seed=seed)
-        s = _score(cand, points, seed)
-        if not s < best * (1.0 - MIN_GAIN):
-            break
-        a, best = cand, s
-        info["rounds"] += 1
+    settings = dict(mirror=mirror, tolerance=tolerance, cost=cost, seed=seed)
+    # Replacements first: filling the gaps around a primitive that spans several parts
+    # (a box over a table's legs) leaves fragments that outlive its replacement.
     skip = 0  # after a failed replacement the next worst primitive is tried
     for _ in range(replace):
-        cand = replace_worst(a, points, normals, skip, mirror=mirror, max_primitives=max_primitives, gap=gap,
-                             tolerance=tolerance, seed=seed)
+        cand = replace_worst(a, points, normals, skip, max_primitives=max_primitives, gap=gap, **settings)
         if cand is None:
             break
         s = _score(cand, points, seed)
-        if s < best * (1.0 - MIN_GAIN):
+        if s + cost * (len(cand) - len(a)) < best * (1.0 - MIN_GAIN):
             a, best, skip = cand, s, 0
             info["rounds"] += 1
         else:
             skip += 1
+    for _ in range(rounds):
+        new = propose(a, points, normals, mirror=mirror, room=max_primitives - len(a), gap=gap, seed=seed)
+        if len(new) == 0:
+            break
+        cand = settle(a, new, points, normals, **settings)
+        s = _score(cand, points, seed)
+        if not s + cost * (len(cand) - len(a)) < best * (1.0 - MIN_GAIN):
+            break
+        a, best = cand, s
+        info["rounds"] += 1
     info["added"] = len(a) - len(assembly)
     if info["rounds"]:
         info["score"] = (start, _score(a, full, seed))
@@ -122,7 +129,7 @@ def complete(assembly: Assembly, points, normals=None, *, mirror=None, max_primi
 
 
 def replace_worst(a: Assembly, points, normals=None, skip=0, *, mirror=None, max_primitives=MAX_PRIMITIVES,
-                  gap=GAP, tolerance=TOLERANCE, seed=0):
+                  gap=GAP, tolerance=TOLERANCE, cost=PRIMITIVE_COST, seed=0):
     """``a`` with its worst primitive (with a mirror: its mirror group) rebuilt by completion,
     or None when there is no such primitive or nothing to rebuild.
 
@@ -130,9 +137,11 @@ def replace_worst(a: Assembly, points, normals=None, skip=0, *, mirror=None, max
     from the input, the one adding most to the union -> input side of the score, ``skip``
     of them passed over.
     """
+    if len(a) == 0:
+        return None
     total, mean = surface_excess(a, points, seed)
     bad = np.flatnonzero(mean > gap)
-    if len(a) < 2 or len(bad) <= skip:
+    if len(bad) <= skip:
         return None
     i = int(bad[np.argsort(-total[bad], kind="stable")][skip])
     j = -1 if mirror is None else int(mirror_partners(a, mirror)[i])
@@ -140,7 +149,7 @@ def replace_worst(a: Assembly, points, normals=None, skip=0, *, mirror=None, max
     new = propose(rest, points, normals, mirror=mirror, room=max_primitives - len(rest), gap=gap, seed=seed)
     if len(new) == 0:
         return None
-    return settle(rest, new, points, normals, mirror=mirror, tolerance=tolerance, seed=seed)
+    return settle(rest, new, points, normals, mirror=mirror, tolerance=tolerance, cost=cost, seed=seed)
 
 
 def surface_excess(a: Assembly, points, seed=0):
@@ -230,20 +239,74 @@ def propose(assembly: Assembly, points, normals=None, *, mirror=None, room=MAX_P
 
 # ----------------------------------------------------------------------------- fitting
 def fit_cluster(points, normals=None, depth=SPLIT_DEPTH, seed=0) -> Assembly:
-    """One primitive fitted to a cluster, or (when that fits poorly) primitives for its 2-means
-    halves, recursively, if together they fit clearly better."""
-    if len(points) > FIT_POINTS:
-        pick = np.random.default_rng(seed).choice(len(points), FIT_POINTS, replace=False)
+    """Primitives fitted to a cluster: one per part of its ``volume_split``."""
+    rng = np.random.default_rng(seed)
+    if len(points) > SPLIT_POINTS:
+        pick = rng.choice(len(points), SPLIT_POINTS, replace=False)
         points, normals = points[pick], None if normals is None else normals[pick]
-    single, fit = fit_primitive(points, normals, *initial_guesses(points, seed), seed)
-    if depth <= 0 or fit <= SPLIT_FLOOR or len(points) < 2 * MIN_CLUSTER_POINTS:
-        return single
-    half = two_means(points)
-    if min(half.sum(), (~half).sum()) < MIN_CLUSTER_POINTS:
-        return single
-    kids = Assembly.concatenate([
-        fit_cluster(points[h], None if normals is None else normals[h], depth - 1, seed) for h in (half, ~half)])
-    return kids if _score(kids, points, seed) < SPLIT_GAIN * fit else single
+    parts = []
+    for rows in volume_split(points, depth):
+        if len(rows) > FIT_POINTS:
+            rows = rng.choice(rows, FIT_POINTS, replace=False)
+        p, n = points[rows], None if normals is None else normals[rows]
+        parts.append(fit_primitive(p, n, *initial_guesses(p, seed), seed)[0])
+    return Assembly.concatenate(parts)
+
+
+def volume_split(points, depth=SPLIT_DEPTH, min_points=MIN_CLUSTER_POINTS):
+    """Index arrays of a cluster's parts, from a tree of cuts ``depth`` levels deep, each cut the
+    one whose two sides' bounding boxes take least volume; a subtree is kept where its parts'
+    boxes take clearly less volume than its own box, else its points stay one part.
+
+    Box volume is what one primitive per part wastes: a table's top and its legs, or an L's
+    two arms, fill their own boxes far better than one box of the whole.  The tree looks
+    ahead: cutting a table's top off saves little until the legs below are cut apart too.
+    Unlike a fit score it needs no fitting to decide, so only the final parts are fitted.
+    """
+    _, R, _ = oriented_box(points)  # one frame for the whole tree: oriented boxes are not cheap
+    return _split((points - points.mean(0)) @ R, depth, min_points)[0]
+
+
+def _split(u, depth, min_points):
+    """-> (index arrays, their boxes' total volume)"""
+    rows = np.arange(len(u))
+    whole = float(np.prod(np.maximum(u.max(0) - u.min(0), 2.0 * MIN_HALF)))
+    side = best_cut(u, min_points)[0] if depth > 0 else None
+    if side is None:
+        return [rows], whole
+    parts, volume = [], 0.0
+    for s in (side, ~side):
+        sub, v = _split(u[s], depth - 1, min_points)
+        parts += [rows[s][r] for r in sub]
+        volume += v
+    if volume > SPLIT_VOLUME * whole:
+        return [rows], whole
+    return parts, volume
+
+
+def best_cut(u, min_points=MIN_CLUSTER_POINTS):
+    """The cut across one axis of ``u`` (m, 3) whose two sides' bounding boxes (same axes)
+    have the least total volume, each side keeping ``min_points``.  -> (m,) bool or None, volume"""
+    m = len(u)
+    best = (None, np.inf)
+    if m < 2 * min_points:
+        return best
+    for k in range(3):
+        order = np.argsort(u[:, k], kind="stable")
+        s = u[order]
+        # sides of the cut after position i: s[: i + 1] and s[i + 1 :]
+        left = np.maximum.accumulate(s, 0) - np.minimum.accumulate(s, 0)
+        right = (np.maximum.accumulate(s[::-1], 0) - np.minimum.accumulate(s[::-1], 0))[::-1]
+        vol = lambda ext: np.prod(np.maximum(ext, 2.0 * MIN_HALF), axis=1)  # noqa: E731
+        total = vol(left[:-1]) + vol(right[1:])
+        total[: min_points - 1] = np.inf
+        total[m - min_points :] = np.inf
+        i = int(np.argmin(total))
+        if total[i] < best[1]:
+            side = np.zeros(m, dtype=bool)
+            side[order[: i + 1]] = True
+            best = (side, float(total[i]))
+    return best
 
 
 def fit_primitive(points, normals, guesses, raw, seed=0):
@@ -277,9 +340,11 @@ def initial_guesses(points, seed=0):
 def oriented_box(points, turns=ORIENT_TURNS):
     """A cluster's robust, nearly minimal-volume oriented bounding box.
 
-    Starts from the principal axes (largest spread first), then turns about each axis in
-    turn to the angle (of ``turns`` in [0, 90) degrees) with the smallest box, twice: the
-    principal axes of a square slab or of an L are arbitrary or diagonal, the box's are not.
+    Starts from the principal axes (largest spread first) or the model frame's, whichever
+    box is smaller (sampling noise tilts the principal axes of a square table a few degrees,
+    finer than the turns below), then turns about each axis in turn to the angle (of
+    ``turns`` in [0, 90) degrees) with the smallest box, twice: the principal axes of a
+    square slab or of an L are arbitrary or diagonal, the box's are not.
     Extents are percentiles of the projections (outliers), at least ``MIN_HALF``.
     -> centre (3,), proper rotation (3, 3) (columns: the box's axes), half-extents (3,)
     """
@@ -288,6 +353,10 @@ def oriented_box(points, turns=ORIENT_TURNS):
     R = vecs[:, ::-1].copy()
     if np.linalg.det(R) < 0:
         R[:, 2] = -R[:, 2]
+    starts = np.stack([R, np.eye(3)])
+    u = np.einsum("md,tde->tme", points - c, starts)
+    lo, hi = np.percentile(u, [PERCENTILE, 100.0 - PERCENTILE], axis=1)
+    R = starts[int(np.argmin(np.prod(np.maximum(hi - lo, 2.0 * MIN_HALF), axis=1)))]
     angles = np.arange(turns) * (0.5 * np.pi / turns)
     cos, sin = np.cos(angles), np.sin(angles)
     for _ in range(2):
@@ -305,29 +374,14 @@ def oriented_box(points, turns=ORIENT_TURNS):
     return c + R @ ((lo + hi) / 2.0), R, np.maximum((hi - lo) / 2.0, MIN_HALF)
 
 
-def two_means(points, steps=_KMEANS_STEPS):
-    """(m,) bool: a 2-means split of a cluster, started at the median of its principal axis."""
-    c = points.mean(0)
-    _, vecs = np.linalg.eigh(np.cov((points - c).T))
-    t = (points - c) @ vecs[:, -1]
-    side = t > np.median(t)
-    for _ in range(steps):
-        if side.all() or not side.any():
-            break
-        m1, m0 = points[side].mean(0), points[~side].mean(0)
-        new = ((points - m1) ** 2).sum(1) < ((points - m0) ** 2).sum(1)
-        if np.array_equal(new, side):
-            break
-        side = new
-    return side
-
-
 # ----------------------------------------------------------------------------- settling
-def settle(a: Assembly, new: Assembly, points, normals=None, *, mirror=None, tolerance=TOLERANCE, seed=0):
-    """``a`` plus ``new``, a few LM steps on all, then pruning within ``tolerance``.
+def settle(a: Assembly, new: Assembly, points, normals=None, *, mirror=None, tolerance=TOLERANCE,
+           cost=PRIMITIVE_COST, seed=0):
+    """``a`` plus ``new``, a few LM steps on all, then pruning within ``tolerance`` (or ``cost``
+    per primitive).
 
-    Without a mirror any primitive may be pruned (old ones the new ones made useless too);
-    with one, the new primitives' mirror groups are (single primitives would break pairs).
+    Any primitive may be pruned (old ones the new ones made useless too); with a mirror,
+    whole mirror groups are (single primitives would break pairs).
     """
     cand = Assembly.concatenate([a, new])
     keep = None if mirror is None else (mirror, mirror_partners(cand, mirror))
@@ -335,16 +389,17 @@ def settle(a: Assembly, new: Assembly, points, normals=None, *, mirror=None, tol
     if len(cand) < 2:
         return canonicalize(cand)
     if mirror is None:
-        cand, _ = prune_primitives(cand, points, s + tolerance, seed)
+        cand, _ = prune_primitives(cand, points, s + tolerance, seed, cost)
     else:
         partner = np.where(keep[1] >= 0, keep[1], np.arange(len(cand)))  # unpaired: alone
-        groups = sorted({tuple(sorted({i, int(partner[i])})) for i in range(len(a), len(cand))})
-        cand = prune_groups(cand, points, groups, s + tolerance, seed)
+        groups = sorted({tuple(sorted({i, int(partner[i])})) for i in range(len(cand))})
+        cand = prune_groups(cand, points, groups, s + tolerance, seed, cost)
     return canonicalize(cand)
 
 
-def prune_groups(a: Assembly, points, groups, budget, seed=0):
-    """Greedily drop whole groups (index tuples) while the score stays <= budget.  -> Assembly"""
+def prune_groups(a: Assembly, points, groups, budget, seed=0, cost=0.0):
+    """Greedily drop whole groups (index tuples) while the score stays <= budget or rises by at
+    most ``cost`` per primitive dropped.  -> Assembly"""
     layout = Layout.of(a.kinds, seed)
     ev = evaluate(a, layout, points, all_samples=True)
     alive = list(range(len(a)))
@@ -357,11 +412,11 @@ def prune_groups(a: Assembly, points, groups, budget, seed=0):
             e, lay = ev, layout
             for pos in sorted((alive.index(i) for i in g), reverse=True):
                 e, lay = drop(e, lay, pos)
-            trials.append((e.score, g, e, lay))
+            trials.append((e.score - cost * len(g), g, e, lay))
         if not trials:
             break
-        sc, g, e, lay = min(trials, key=lambda t: t[0])
-        if not sc <= budget:
+        _, g, e, lay = min(trials, key=lambda t: t[0])
+        if not e.score <= max(budget, ev.score + cost * len(g)):
             break
         ev, layout = e, lay
         alive = [i for i in alive if i not in g]

@@ -10,9 +10,13 @@
    worse than the free one (then the plane was wrong for this abstraction) or its added
    mirror images take it over ``max_primitives``;
 4. ``complete`` adds primitives for parts of the input the assembly leaves uncovered
-   (in mirror pairs when a plane is used), pruning what the additions make useless;
+   (in mirror pairs when a plane is used), pruning what the additions make useless; and,
+   started from nothing, builds a second answer from the points alone (``SCRATCH``): an
+   undertrained decoder's answer can sit in a local minimum refinement cannot leave (one
+   box over a table's top and legs), and the points often say more than the decoder;
 5. ``snap_contacts`` closes the small gaps quantization leaves, mirror pairs kept exact.
-   With completion the answer with and without it are both snapped, the better one kept.
+   With completion the answers are all snapped, the one with the least
+   score + ``cost`` * count kept (each primitive must pay for itself).
 """
 from __future__ import annotations
 
@@ -23,25 +27,29 @@ from .complete import MAX_PRIMITIVES
 from .complete import complete as complete_assembly
 from .fit import score
 from .primitives import Assembly
+from .refine import PRIMITIVE_COST
 from .refine import refine as refine_assembly
 from .snapping import TOLERANCE as SNAP_TOLERANCE
 from .snapping import snap_contacts
 from .symmetry import detect_mirror, symmetrize
 
-SYMMETRY_SLACK = (1.05, 1e-3)  # keep the symmetric fit if score <= free * a + b
+SYMMETRY_SLACK = (1.05, 1e-3)
+SCRATCH = True  # let an abstraction built from the points alone compete (with completion)  # keep the symmetric fit if score <= free * a + b
 
 
 def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmetry=True, snap=True,
                 complete=True, strength=1.0, snap_tolerance=SNAP_TOLERANCE, prune=True, merge=True,
-                max_primitives=MAX_PRIMITIVES, seed=0, measure=True):
+                max_primitives=MAX_PRIMITIVES, seed=0, measure=True, cost=PRIMITIVE_COST):
     """Refine, symmetrize, complete and snap a decoded assembly (model frame).
 
     points, normals : (m, 3) the input's outer-surface samples (normals may be None)
     complete : add primitives where the input is uncovered (part of refinement: needs refine)
     max_primitives : the result never has more primitives than this (symmetrizing is given
         up rather than exceed it; completion adds primitives up to it)
-    measure : fill info["score"]; without it only the scoring the choices need is done (the
-        decoded assembly alone costs ~0.15 s to score at 64 primitives), the rest is NaN
+    measure : fill info["score"]; without it only the scoring the choices need is done, the
+        rest is NaN
+    cost : what one primitive is worth in score units (at strength 1): pruning, merging and
+        completion minimize score + cost * count
     returns (Assembly, info) with info = {"mirror": plane dict or None, "score": (before,
     after), "primitives": (before, after), "completed": primitives completion added (net)}
     """
@@ -51,7 +59,7 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
     a = canonicalize(assembly)
     plane = detect_mirror(points, normals, seed=seed) if symmetry and len(points) else None
     if refine and len(points):
-        a = refine_assembly(a, points, normals, strength, seed, prune, merge)
+        a = refine_assembly(a, points, normals, strength, seed, prune, merge, cost=cost)
     if plane is not None and len(a):
         sym = symmetrize(a, plane)
         if len(sym) > max_primitives:  # the added mirror images would break the size limit
@@ -64,17 +72,25 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
                 a = sym
             else:
                 plane = None
-    options = [a]  # without completion, then with it
+    options, sources = [a], ["decoded"]
     if complete and refine and len(points) and strength > 0:
-        done, report = complete_assembly(a, points, normals, mirror=plane, max_primitives=max_primitives, seed=seed)
+        done, report = complete_assembly(a, points, normals, mirror=plane, max_primitives=max_primitives, seed=seed,
+                                         cost=cost * strength)
         if report["rounds"]:
-            options.append(done)
+            options.append(done), sources.append("completed")
+        if SCRATCH:
+            fresh, _ = complete_assembly(Assembly(), points, normals, mirror=plane, max_primitives=max_primitives,
+                                         seed=seed, cost=cost * strength)
+            if len(fresh):
+                options.append(fresh), sources.append("scratch")
     if snap:
         options = [snap_contacts(o, snap_tolerance, mirror=plane) if len(o) else o for o in options]
     needed = measure or len(options) > 1
     scores = [score(o, points, seed) if needed and len(o) and len(points) else nan for o in options]
-    pick = 1 if len(options) > 1 and (np.isnan(scores[0]) or scores[1] < scores[0]) else 0
+    worth = [s + cost * strength * len(o) for s, o in zip(scores, options)]
+    pick = int(np.nanargmin(worth)) if len(options) > 1 and not np.isnan(worth).all() else 0
     a, after = options[pick], scores[pick]
     info = {"mirror": None if plane is None else plane.to_dict(), "score": (before, after),
-            "primitives": (len(assembly), len(a)), "completed": len(a) - len(options[0])}
+            "primitives": (len(assembly), len(a)), "completed": len(a) - len(options[0]), "source": sources[pick],
+            "worth": dict(zip(sources, worth))}
     return a, info

@@ -23,9 +23,11 @@ composed on the left (no gimbal lock while optimizing) and written back as Blend
 Euler angles; the result is canonicalized.
 
 Then, optionally: pruning drops primitives whose removal costs less than ``tolerance``
-(buried ones, duplicates), and merging replaces two aligned, overlapping or abutting
-primitives of one kind by their common bounding primitive when that costs less than
-``tolerance`` too (both draw on one budget), followed by a short polish.
+(buried ones, duplicates) or than ``cost`` each, and merging replaces two aligned,
+overlapping or abutting primitives of one kind by their common bounding primitive when
+that costs as little (pruning and merging draw on one ``tolerance`` budget), followed by a
+short polish.  ``cost`` prices each primitive in score units: the result minimizes
+score + cost * count, so a part that barely improves the fit is not worth keeping.
 """
 from __future__ import annotations
 
@@ -43,6 +45,7 @@ RETRIES = 3  # damping increases per step before giving up
 L1_FLOOR = 0.01  # IRLS: residuals below this length count quadratically
 POINT_WEIGHT = 0.3  # share of point-to-point in the union -> input residual (with normals)
 TOLERANCE = 5e-4  # score increase allowed for pruning + merging together, at strength 1
+PRIMITIVE_COST = 1e-3  # score increase one primitive fewer is worth, at strength 1
 MAX_TURN = 0.3  # rad per step
 MAX_LOG_SCALE = 0.3  # per step, i.e. a factor 1.35
 MAX_SHIFT = 0.3  # per step, relative to the primitive's largest half-extent (+ MIN_SHIFT)
@@ -58,7 +61,7 @@ _DAMPING = (1e-3, 1e-5, 1e4)  # start, floor, ceiling
 
 
 def refine(assembly: Assembly, points, normals=None, strength=1.0, seed=0, prune=True, merge=True,
-           *, tolerance=TOLERANCE, mirror=None) -> Assembly:
+           *, tolerance=TOLERANCE, cost=PRIMITIVE_COST, mirror=None) -> Assembly:
     """Fit an assembly to input surface points; returns a new, canonical Assembly.
 
     assembly : Assembly in the model frame
@@ -68,6 +71,7 @@ def refine(assembly: Assembly, points, normals=None, strength=1.0, seed=0, prune
     seed : int, the quadrature pattern and the subsampling of large inputs
     prune, merge : bool, allow dropping useless primitives and merging near-duplicates
     tolerance : float, total score increase allowed for pruning and merging at strength 1
+    cost : float, score increase allowed per primitive removed (pruned or merged) at strength 1
     mirror : symmetry.Mirror or None; if given the result is exactly symmetric about it
         (the input is symmetrized first, every step keeps mirror pairs paired; pruning and
         merging are off, since they act on single primitives)
@@ -93,10 +97,10 @@ def refine(assembly: Assembly, points, normals=None, strength=1.0, seed=0, prune
     budget = score + tolerance * strength
     changed = False
     if prune and len(a) > 1:
-        a, removed = prune_primitives(a, points, budget, seed)
+        a, removed = prune_primitives(a, points, budget, seed, cost * strength)
         changed |= removed > 0
     if merge and len(a) > 1:
-        a, merged = merge_primitives(a, points, budget, seed)
+        a, merged = merge_primitives(a, points, budget, seed, cost=cost * strength)
         changed |= merged > 0
     if changed:
         a, _ = optimize(a, points, normals, int(np.ceil(POLISH_ITERATIONS * strength)), seed)
@@ -225,8 +229,9 @@ def _unit(v):
 
 
 # ----------------------------------------------------------------------------- prune / merge
-def prune_primitives(a: Assembly, points, budget, seed=0):
-    """Greedily drop the primitive whose removal costs least while the score stays <= budget.
+def prune_primitives(a: Assembly, points, budget, seed=0, cost=0.0):
+    """Greedily drop the primitive whose removal costs least while the score stays <= budget
+    or rises by at most ``cost`` per removal.
 
     -> (assembly, number removed)
     """
@@ -236,7 +241,7 @@ def prune_primitives(a: Assembly, points, budget, seed=0):
     while len(keep) > 1:
         after = removal_scores(ev)
         i = int(np.argmin(after))
-        if not after[i] <= budget:
+        if not after[i] <= max(budget, ev.score + cost):
             break
         ev, layout = drop(ev, layout, i)
         keep = np.delete(keep, i)
@@ -275,21 +280,29 @@ def merge_candidates(a: Assembly):
     return out
 
 
-def merge_primitives(a: Assembly, points, budget, seed=0, rounds=5):
-    """Replace pairs by their bounding primitive while the score stays <= budget.
+def merge_primitives(a: Assembly, points, budget, seed=0, rounds=5, cost=0.0):
+    """Replace pairs by their bounding primitive while the score stays <= budget or rises by
+    at most ``cost`` per merge.
 
     -> (assembly, number of merges)
     """
     merges = 0
+    current = None
     for _ in range(rounds):
+        candidates = merge_candidates(a)[:MERGE_CANDIDATES]
+        if not candidates:
+            break
+        if current is None and cost > 0:
+            current = evaluate(a, Layout.of(a.kinds, seed), points).score
+        limit = budget if current is None else max(budget, current + cost)
         best = None
-        for _, i, j, merged in merge_candidates(a)[:MERGE_CANDIDATES]:
+        for _, i, j, merged in candidates:
             rest = np.delete(np.arange(len(a)), [i, j])
             cand = Assembly.concatenate([a.subset(rest), merged])
             sc = evaluate(cand, Layout.of(cand.kinds, seed), points).score
-            if sc <= budget and (best is None or sc < best[0]):
+            if sc <= limit and (best is None or sc < best[0]):
                 best = (sc, cand)
         if best is None:
             break
-        a, merges = best[1], merges + 1
+        (current, a), merges = best, merges + 1
     return a, merges
