@@ -34,8 +34,6 @@ Started from an empty assembly, completion builds an abstraction from the points
 """
 from __future__ import annotations
 
-from functools import lru_cache
-
 import numpy as np
 
 from .canonical import canonicalize
@@ -47,7 +45,7 @@ from .symmetry import mirror_partners, symmetrize
 
 GAP = 0.03  # model frame (longest side 1.6): an input point farther than this outside is uncovered
 VOXEL = 0.05  # cluster grid; 26-connected voxels are one cluster
-MIN_CLUSTER = 0.015  # fraction of the input points a cluster needs ...
+MIN_CLUSTER = 0.008  # fraction of the input points a cluster needs ...
 MIN_CLUSTER_POINTS = 12  # ... and at least this many
 ROUNDS = 4  # add-and-settle rounds at most
 MAX_PRIMITIVES = 64  # the result's size limit (the pipeline passes its own)
@@ -425,15 +423,7 @@ def prune_groups(a: Assembly, points, groups, budget, seed=0, cost=0.0):
 
 
 def _score(a: Assembly, points, seed=0):
-    """fit.score with the quadrature layouts cached (completion scores many small assemblies)."""
+    """fit.score (completion scores many small assemblies)."""
     if len(a) == 0:
         return float("inf")
-    return evaluate(a, _layout(tuple(int(k) for k in a.kinds), seed), points).score
-
-
-@lru_cache(maxsize=128)
-def _layout(kinds, seed):
-    layout = Layout.of(np.array(kinds, dtype=np.int64), seed)
-    for v in vars(layout).values():
-        v.flags.writeable = False  # shared between calls
-    return layout
+    return evaluate(a, Layout.of(a.kinds, seed), points).score

@@ -17,6 +17,7 @@ from resampling noise: a step is accepted only if it really lowers the score.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -150,6 +151,12 @@ class Layout:
 
     @staticmethod
     def of(kinds, seed=0, budget=SAMPLE_BUDGET):
+        """The layout for these kinds; cached (read-only arrays): building one costs about as
+        much as a score evaluation, and every optimizer run and trial needs one."""
+        return _cached_layout(tuple(int(k) for k in np.asarray(kinds).reshape(-1)), int(seed), int(budget))
+
+    @staticmethod
+    def build(kinds, seed=0, budget=SAMPLE_BUDGET):
         kinds = np.asarray(kinds)
         per = int(np.clip(budget // max(1, len(kinds)), MIN_PER_PRIMITIVE, MAX_PER_PRIMITIVE))
         rng = np.random.default_rng(seed)
@@ -168,6 +175,14 @@ class Layout:
         keep = self.owner != i
         owner = self.owner[keep]
         return Layout(owner - (owner > i), self.q[keep], self.nc[keep], self.count[keep])
+
+
+@lru_cache(maxsize=256)
+def _cached_layout(kinds, seed, budget):
+    layout = Layout.build(np.array(kinds, dtype=np.int64), seed, budget)
+    for v in vars(layout).values():
+        v.flags.writeable = False  # shared between calls
+    return layout
 
 
 # ----------------------------------------------------------------------------- evaluation

@@ -25,7 +25,7 @@ import numpy as np
 from .canonical import canonicalize
 from .complete import MAX_PRIMITIVES
 from .complete import complete as complete_assembly
-from .fit import score
+from .fit import Layout, evaluate, score
 from .primitives import Assembly
 from .refine import PRIMITIVE_COST
 from .refine import refine as refine_assembly
@@ -34,6 +34,7 @@ from .snapping import snap_contacts
 from .symmetry import detect_mirror, symmetrize
 
 SYMMETRY_SLACK = (1.05, 1e-3)
+FARTHEST_WEIGHT = 0.05  # choosing between answers, the largest gap counts this much (HD)
 SCRATCH = True  # let an abstraction built from the points alone compete (with completion)  # keep the symmetric fit if score <= free * a + b
 
 
@@ -86,11 +87,22 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
     if snap:
         options = [snap_contacts(o, snap_tolerance, mirror=plane) if len(o) else o for o in options]
     needed = measure or len(options) > 1
-    scores = [score(o, points, seed) if needed and len(o) and len(points) else nan for o in options]
-    worth = [s + cost * strength * len(o) for s, o in zip(scores, options)]
+    judge = _measure if len(options) > 1 else lambda o, p, s: (score(o, p, s), 0.0)
+    measured = [judge(o, points, seed) if needed and len(o) and len(points) else (nan, nan) for o in options]
+    scores = [m[0] for m in measured]
+    worth = [s + cost * strength * len(o) + FARTHEST_WEIGHT * far for (s, far), o in zip(measured, options)]
     pick = int(np.nanargmin(worth)) if len(options) > 1 and not np.isnan(worth).all() else 0
     a, after = options[pick], scores[pick]
     info = {"mirror": None if plane is None else plane.to_dict(), "score": (before, after),
             "primitives": (len(assembly), len(a)), "completed": len(a) - len(options[0]), "source": sources[pick],
             "worth": dict(zip(sources, worth))}
     return a, info
+
+
+def _measure(a: Assembly, points, seed=0):
+    """(score, farthest gap): the largest distance from an input point outside the union to it,
+    or from the union's outer surface to the input (a quadrature estimate of the Hausdorff
+    distance: a missed leg or a slab over nothing, which the mean-based score barely sees)."""
+    ev = evaluate(a, Layout.of(a.kinds, seed), points)
+    outside = float(np.max(ev.sd[np.arange(len(ev.sd)), ev.own], initial=0.0))
+    return ev.score, max(outside, float(np.max(ev.nn_dist[ev.outer], initial=0.0)))
