@@ -27,7 +27,7 @@ from .complete import MAX_PRIMITIVES
 from .complete import complete as complete_assembly
 from .fit import Layout, evaluate, score
 from .primitives import Assembly
-from .refine import PRIMITIVE_COST
+from .refine import MAX_POINTS, PRIMITIVE_COST
 from .refine import refine as refine_assembly
 from .snapping import TOLERANCE as SNAP_TOLERANCE
 from .snapping import snap_contacts
@@ -88,7 +88,10 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
         options = [snap_contacts(o, snap_tolerance, mirror=plane) if len(o) else o for o in options]
     needed = measure or len(options) > 1
     judge = _measure if len(options) > 1 else lambda o, p, s: (score(o, p, s), 0.0)
-    measured = [judge(o, points, seed) if needed and len(o) and len(points) else (nan, nan) for o in options]
+    sample = points
+    if len(options) > 1 and len(points) > MAX_POINTS:  # choosing needs shape, not density
+        sample = points[np.random.default_rng(seed).choice(len(points), MAX_POINTS, replace=False)]
+    measured = [judge(o, sample, seed) if needed and len(o) and len(points) else (nan, nan) for o in options]
     scores = [m[0] for m in measured]
     worth = [s + cost * strength * len(o) + FARTHEST_WEIGHT * far for (s, far), o in zip(measured, options)]
     pick = int(np.nanargmin(worth)) if len(options) > 1 and not np.isnan(worth).all() else 0
