@@ -284,3 +284,16 @@ def test_an_answer_from_the_points_alone_competes(monkeypatch):
     assert info["source"] != "scratch" and len(kept) == 5
     monkeypatch.setattr(pp, "SCRATCH", False)
     assert "scratch" not in postprocess(wrong, pts, nrm)[1]["worth"]
+
+
+def test_max_primitives_holds_for_every_answer():
+    """An input over the limit loses to answers within it; a cluster cut into more parts than
+    there is room for is cut less (a table in 3 primitives still beats a wrong pair)."""
+    truth = table()
+    pts, nrm = cloud(truth)
+    ref = cloud(truth, 4000, 8)[0]
+    wrong = Assembly([2, 2], [[0.3, 0.3, -0.6], [-0.3, 0.3, -0.6]], np.zeros((2, 3)), [[0.1, 0.1, 0.1]] * 2)
+    out, _ = postprocess(wrong, pts, nrm, max_primitives=1)
+    assert len(out) == 1
+    out, _ = postprocess(wrong, pts, nrm, max_primitives=3)
+    assert len(out) <= 3 and chamfer(out, ref) < 0.6 * chamfer(wrong, ref)

@@ -225,9 +225,12 @@ def propose(assembly: Assembly, points, normals=None, *, mirror=None, room=MAX_P
         rows = np.flatnonzero(labels == c)
         if mirror is not None and p[rows].mean(0) @ mirror.normal - mirror.offset < -0.25 * VOXEL:
             continue  # the mirror image of a cluster on the positive side
-        part = fit_cluster(p[rows], None if n is None else n[rows], seed=seed)
-        if mirror is not None:
-            part = symmetrize(part, mirror)
+        for depth in range(SPLIT_DEPTH, -1, -1):  # fewer cuts when the parts would not fit
+            part = fit_cluster(p[rows], None if n is None else n[rows], depth, seed=seed)
+            if mirror is not None:
+                part = symmetrize(part, mirror)
+            if used + len(part) <= room:
+                break
         if used + len(part) > room:
             continue
         parts.append(part)

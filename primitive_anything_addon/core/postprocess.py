@@ -94,6 +94,8 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
     measured = [judge(o, sample, seed) if needed and len(o) and len(points) else (nan, nan) for o in options]
     scores = [m[0] for m in measured]
     worth = [s + cost * strength * len(o) + FARTHEST_WEIGHT * far for (s, far), o in zip(measured, options)]
+    if any(len(o) <= max_primitives for o in options):  # an input over the limit loses to any within it
+        worth = [w if len(o) <= max_primitives else np.inf for w, o in zip(worth, options)]
     pick = int(np.nanargmin(worth)) if len(options) > 1 and not np.isnan(worth).all() else 0
     a, after = options[pick], scores[pick]
     info = {"mirror": None if plane is None else plane.to_dict(), "score": (before, after),
