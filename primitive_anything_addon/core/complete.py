@@ -17,7 +17,8 @@ round:
 2. clusters: their voxels (``VOXEL``), 26-connected.  With a mirror the uncovered points
    and their reflections are clustered together and only the clusters on the plane's
    positive side or across it are kept (the others are their mirror images);
-3. each cluster with at least ``MIN_CLUSTER`` of the points is cut into parts where that
+3. each cluster with at least ``MIN_CLUSTER`` of the points (or ``MIN_FAR_POINTS`` when it
+   reaches ``FAR_GAP`` from the union: a thin leg) is cut into parts where that
    saves bounding-box volume (``volume_split``: a table's top and legs, an L's arms), and
    each part gets a primitive fitted to it alone: a small oriented box (principal axes,
    then turned to shrink it), then the best of box, cylinder and ellipsoid after a few
@@ -26,9 +27,11 @@ round:
    takes a few LM steps, and primitives (mirror groups) that do not pay for themselves
    are pruned.
 
-Rounds stop at ``ROUNDS``, at ``max_primitives`` or when nothing is left uncovered.  A
-replacement or round is kept only if it lowers score + ``cost`` * count (fit.score), so
-the result never scores worse than the input by more than the primitives it saves.
+Rounds stop at ``ROUNDS``, at ``max_primitives`` or when nothing is left uncovered.  Then
+up to ``REPLACE_AFTER`` primitives reaching ``OVERHANG`` beyond the input (a box over two
+legs and the air between them) are replaced likewise.  A replacement or round is kept only
+if it lowers score + ``cost`` * count + ``GAP_WEIGHT`` * fit.farthest (the Hausdorff
+estimate: a missed leg barely moves the mean).
 Started from an empty assembly, completion builds an abstraction from the points alone
 (postprocess.py lets that compete with the decoded one).
 """
@@ -38,7 +41,7 @@ import numpy as np
 
 from .canonical import canonicalize
 from .distance import signed_distance
-from .fit import Layout, drop, evaluate
+from .fit import Layout, drop, evaluate, farthest
 from .primitives import CUBOID, CYLINDER, ELLIPSOID, Assembly, matrix_to_euler
 from .refine import PRIMITIVE_COST, TOLERANCE, _unit, optimize, prune_primitives
 from .symmetry import mirror_partners, symmetrize
@@ -61,6 +64,11 @@ MIN_GAIN = 1e-3  # a round must lower the score by this fraction
 FIT_POINTS = 256  # a cluster is fitted on at most this many of its points (drawn with ``seed``)
 ORIENT_TURNS = 9  # angles tried per axis when shrinking the oriented box
 REPLACE = 1  # worst-primitive replacements tried before the rounds
+MIN_FAR_POINTS = 5  # a cluster this far from the union ...
+FAR_GAP = 0.06  # ... (model frame) is completed below MIN_CLUSTER
+GAP_WEIGHT = 0.05  # replacements and rounds are judged on score + cost * count + this * fit.farthest
+OVERHANG = 0.07  # a primitive whose outer surface reaches this far from 4096 input points is replaced ...
+REPLACE_AFTER = 3  # ... up to this many times after the rounds
 MAX_POINTS = 4096  # larger inputs are subsampled (with ``seed``): the search needs shape, not density
 
 
@@ -95,50 +103,65 @@ def complete(assembly: Assembly, points, normals=None, *, mirror=None, max_primi
         points = points[pick]
         normals = None if normals is None else np.asarray(normals)[pick]
     normals = None if normals is None else _unit(normals)
-    best = _score(a, points, seed)
+    best = _worth(a, points, seed)
     settings = dict(mirror=mirror, tolerance=tolerance, cost=cost, seed=seed)
     # Replacements first: filling the gaps around a primitive that spans several parts
     # (a box over a table's legs) leaves fragments that outlive its replacement.
-    skip = 0  # after a failed replacement the next worst primitive is tried
-    for _ in range(replace):
-        cand = replace_worst(a, points, normals, skip, max_primitives=max_primitives, gap=gap, **settings)
-        if cand is None:
-            break
-        s = _score(cand, points, seed)
-        if s + cost * (len(cand) - len(a)) < best * (1.0 - MIN_GAIN):
-            a, best, skip = cand, s, 0
-            info["rounds"] += 1
-        else:
-            skip += 1
+    a, best = _replace(a, best, points, normals, replace, info, max_primitives=max_primitives, gap=gap, **settings)
     for _ in range(rounds):
         new = propose(a, points, normals, mirror=mirror, room=max_primitives - len(a), gap=gap, seed=seed)
         if len(new) == 0:
             break
         cand = settle(a, new, points, normals, **settings)
-        s = _score(cand, points, seed)
+        s = _worth(cand, points, seed)
         if not s + cost * (len(cand) - len(a)) < best * (1.0 - MIN_GAIN):
             break
         a, best = cand, s
         info["rounds"] += 1
+    # The rounds can leave one box over two legs and the air between them (from nothing
+    # there was nothing to replace before): those overhangs are rebuilt once more.
+    a, best = _replace(a, best, points, normals, REPLACE_AFTER, info, max_primitives=max_primitives, gap=gap,
+                       overhang_only=True, **settings)
     info["added"] = len(a) - len(assembly)
     if info["rounds"]:
         info["score"] = (start, _score(a, full, seed))
     return a, info
 
 
+def _replace(a, best, points, normals, tries, info, *, max_primitives, gap, cost, seed, overhang_only=False,
+             **settings):
+    """Up to ``tries`` worst-primitive replacements, each kept when it lowers the worth.  -> (a, best)"""
+    skip = 0  # after a failed replacement the next worst primitive is tried
+    for _ in range(tries):
+        cand = replace_worst(a, points, normals, skip, max_primitives=max_primitives, gap=gap, cost=cost, seed=seed,
+                             overhang_only=overhang_only, **settings)
+        if cand is None:
+            break
+        s = _worth(cand, points, seed)
+        if s + cost * (len(cand) - len(a)) < best * (1.0 - MIN_GAIN):
+            a, best, skip = cand, s, 0
+            info["rounds"] += 1
+        else:
+            skip += 1
+    return a, best
+
+
 def replace_worst(a: Assembly, points, normals=None, skip=0, *, mirror=None, max_primitives=MAX_PRIMITIVES,
-                  gap=GAP, tolerance=TOLERANCE, cost=PRIMITIVE_COST, seed=0):
+                  gap=GAP, tolerance=TOLERANCE, cost=PRIMITIVE_COST, seed=0, overhang_only=False):
     """``a`` with its worst primitive (with a mirror: its mirror group) rebuilt by completion,
     or None when there is no such primitive or nothing to rebuild.
 
     Worst: of the primitives whose outer surface lies on average farther than ``gap``
-    from the input, the one adding most to the union -> input side of the score, ``skip``
+    from the input (with ``overhang_only``: reaches farther than ``OVERHANG`` from it), the one adding most to the union -> input side of the score, ``skip``
     of them passed over.
     """
     if len(a) == 0:
         return None
-    total, mean = surface_excess(a, points, seed)
-    bad = np.flatnonzero(mean > gap)
+    total, mean, reach = surface_excess(a, points, seed)
+    # a perfect fit's surface is up to the sample spacing from the samples: sparser inputs
+    # need a larger limit (the spacing goes as 1 / sqrt(count))
+    limit = OVERHANG * max(1.0, np.sqrt(MAX_POINTS / len(points)))
+    bad = np.flatnonzero(reach > limit if overhang_only else mean > gap)
     if len(bad) <= skip:
         return None
     i = int(bad[np.argsort(-total[bad], kind="stable")][skip])
@@ -152,20 +175,27 @@ def replace_worst(a: Assembly, points, normals=None, skip=0, *, mirror=None, max
 
 def surface_excess(a: Assembly, points, seed=0):
     """Per primitive: its outer surface's area-weighted distance to the input, summed (its share
-    of the union -> input score, unnormalized) and averaged.  -> (n,), (n,)"""
+    of the union -> input score, unnormalized), averaged, and the largest.  -> (n,), (n,), (n,)"""
     ev = evaluate(a, Layout.of(a.kinds, seed), points)
     w = ev.weight * ev.outer
     total = np.bincount(ev.owner, weights=w * ev.nn_dist, minlength=len(a))
     area = np.bincount(ev.owner, weights=w, minlength=len(a))
-    return total, total / np.maximum(area, 1e-300)
+    reach = np.zeros(len(a))
+    np.maximum.at(reach, ev.owner, ev.nn_dist * ev.outer)
+    return total, total / np.maximum(area, 1e-300), reach
 
 
 # ----------------------------------------------------------------------------- proposals
 def uncovered(assembly: Assembly, points, gap=GAP):
     """(m,) bool: points farther than ``gap`` outside every primitive."""
+    return outside_distance(assembly, points) > gap
+
+
+def outside_distance(assembly: Assembly, points):
+    """(m,) each point's signed distance to the union (inf without primitives)."""
     if len(assembly) == 0:
-        return np.ones(len(points), dtype=bool)
-    return signed_distance(assembly, points, exact=False).min(1) > gap  # row minima are exact
+        return np.full(len(points), np.inf)
+    return signed_distance(assembly, points, exact=False).min(1)  # row minima are exact
 
 
 def voxel_clusters(points, voxel=VOXEL):
@@ -207,21 +237,27 @@ def propose(assembly: Assembly, points, normals=None, *, mirror=None, room=MAX_P
     With a mirror the proposal is exactly symmetric on its own (pairs and self-symmetric
     primitives).  -> Assembly
     """
-    far = uncovered(assembly, points, gap)
+    dist = outside_distance(assembly, points)
+    far = dist > gap
     min_size = max(MIN_CLUSTER_POINTS, MIN_CLUSTER * len(points))
-    if room <= 0 or far.sum() < min_size:
+    if room <= 0 or far.sum() < MIN_FAR_POINTS:
         return Assembly()
-    p = points[far]
+    p, dist = points[far], dist[far]
     n = None if normals is None else normals[far]
     if mirror is not None:
-        p = np.concatenate([p, mirror.reflect(p)])
+        p, dist = np.concatenate([p, mirror.reflect(p)]), np.concatenate([dist, dist])
         n = None if n is None else np.concatenate([n, n - 2.0 * (n @ mirror.normal)[:, None] * mirror.normal])
     labels = voxel_clusters(p)
     sizes = np.bincount(labels)
+    reach = np.zeros(len(sizes))
+    np.maximum.at(reach, labels, dist)
+    # A thin leg has few points, but leaving it bare is the largest gap: far clusters count
+    # from MIN_FAR_POINTS (fewer are noise)
+    wanted = (sizes >= min_size) | ((sizes >= MIN_FAR_POINTS) & (reach > FAR_GAP))
     parts, used = [], 0
     for c in np.argsort(-sizes, kind="stable"):
-        if sizes[c] < min_size:
-            break
+        if not wanted[c]:
+            continue
         rows = np.flatnonzero(labels == c)
         if mirror is not None and p[rows].mean(0) @ mirror.normal - mirror.offset < -0.25 * VOXEL:
             continue  # the mirror image of a cluster on the positive side
@@ -390,7 +426,9 @@ def settle(a: Assembly, new: Assembly, points, normals=None, *, mirror=None, tol
     if len(cand) < 2:
         return canonicalize(cand)
     if mirror is None:
-        cand, _ = prune_primitives(cand, points, s + tolerance, seed, cost)
+        # no gap guard here: the worth of the rounds weighs the gaps (guarding settling too
+        # kept fragments the new primitives made useless, measured worse)
+        cand, _ = prune_primitives(cand, points, s + tolerance, seed, cost, guard=np.inf)
     else:
         partner = np.where(keep[1] >= 0, keep[1], np.arange(len(cand)))  # unpaired: alone
         groups = sorted({tuple(sorted({i, int(partner[i])})) for i in range(len(cand))})
@@ -423,6 +461,15 @@ def prune_groups(a: Assembly, points, groups, budget, seed=0, cost=0.0):
         alive = [i for i in alive if i not in g]
         groups.remove(g)
     return a.subset(alive)
+
+
+def _worth(a: Assembly, points, seed=0):
+    """fit.score + GAP_WEIGHT * fit.farthest: a bare thin leg is worth filling and a box over
+    two legs and the air between them worth splitting, though the mean barely sees either."""
+    if len(a) == 0:
+        return float("inf")
+    ev = evaluate(a, Layout.of(a.kinds, seed), points)
+    return ev.score + GAP_WEIGHT * farthest(ev)
 
 
 def _score(a: Assembly, points, seed=0):

@@ -279,6 +279,34 @@ def removal_scores(ev: Evaluation):
     return forward + backward
 
 
+def largest_gap(ev: Evaluation) -> float:
+    """The largest distance from an input point outside the union to it (0 when all are in)."""
+    return float(np.max(ev.sd[np.arange(len(ev.sd)), ev.own], initial=0.0))
+
+
+def farthest(ev: Evaluation) -> float:
+    """A quadrature estimate of the Hausdorff distance: the larger of ``largest_gap`` and the
+    farthest outer-surface point's distance to the input (a missed leg or a slab over nothing,
+    which the mean-based score barely sees)."""
+    return max(largest_gap(ev), float(np.max(ev.nn_dist[ev.outer], initial=0.0)))
+
+
+def removal_gaps(ev: Evaluation):
+    """``largest_gap`` after removing each primitive alone, from one evaluation.  -> (n,) float.
+
+    Needs ``evaluate(..., all_samples=True)``.  A point's distance becomes its second-best
+    signed distance only where the removed primitive owned it, and first <= second, so the
+    gap is the larger of today's and the worst second-best among the removed one's points.
+    """
+    m, n = ev.sd.shape
+    if n < 2:
+        return np.full(n, np.inf)
+    second = np.partition(ev.sd, 1, axis=1)[:, 1]
+    worst = np.zeros(n)
+    np.maximum.at(worst, ev.own, second)
+    return np.maximum(worst, largest_gap(ev))
+
+
 def closest_on_owner(assembly: Assembly, points, own):
     """For each input point, the closest point on its owning primitive.
 

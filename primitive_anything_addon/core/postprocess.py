@@ -25,7 +25,7 @@ import numpy as np
 from .canonical import canonicalize
 from .complete import MAX_PRIMITIVES
 from .complete import complete as complete_assembly
-from .fit import Layout, evaluate, score
+from .fit import Layout, evaluate, farthest, score
 from .primitives import Assembly
 from .refine import MAX_POINTS, PRIMITIVE_COST
 from .refine import refine as refine_assembly
@@ -34,7 +34,7 @@ from .snapping import snap_contacts
 from .symmetry import detect_mirror, symmetrize
 
 SYMMETRY_SLACK = (1.05, 1e-3)
-FARTHEST_WEIGHT = 0.05  # choosing between answers, the largest gap counts this much (HD)
+FARTHEST_WEIGHT = 0.15  # choosing between answers, the largest gap counts this much (HD)
 SCRATCH = True  # let an abstraction built from the points alone compete (with completion)  # keep the symmetric fit if score <= free * a + b
 
 
@@ -105,9 +105,6 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
 
 
 def _measure(a: Assembly, points, seed=0):
-    """(score, farthest gap): the largest distance from an input point outside the union to it,
-    or from the union's outer surface to the input (a quadrature estimate of the Hausdorff
-    distance: a missed leg or a slab over nothing, which the mean-based score barely sees)."""
+    """(score, farthest gap): fit.farthest, both directions of the Hausdorff distance."""
     ev = evaluate(a, Layout.of(a.kinds, seed), points)
-    outside = float(np.max(ev.sd[np.arange(len(ev.sd)), ev.own], initial=0.0))
-    return ev.score, max(outside, float(np.max(ev.nn_dist[ev.outer], initial=0.0)))
+    return ev.score, farthest(ev)

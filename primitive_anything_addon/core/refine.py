@@ -35,7 +35,7 @@ import numpy as np
 
 from .canonical import SYMMETRY_GROUPS, canonicalize
 from .distance import support, volumes
-from .fit import Layout, closest_on_owner, drop, evaluate, removal_scores
+from .fit import Layout, closest_on_owner, drop, evaluate, largest_gap, removal_gaps, removal_scores
 from .primitives import Assembly, matrix_to_euler
 from .symmetry import enforce, mirror_partners, symmetrize
 
@@ -46,6 +46,9 @@ L1_FLOOR = 0.01  # IRLS: residuals below this length count quadratically
 POINT_WEIGHT = 0.3  # share of point-to-point in the union -> input residual (with normals)
 TOLERANCE = 5e-4  # score increase allowed for pruning + merging together, at strength 1
 PRIMITIVE_COST = 1e-3  # score increase one primitive fewer is worth, at strength 1
+GAP_GUARD = 0.07  # model frame: pruning never leaves an input point farther than this outside
+# (a thin leg's few points barely move the mean-based score, but losing it is what
+# Hausdorff and the eye punish)
 MAX_TURN = 0.3  # rad per step
 MAX_LOG_SCALE = 0.3  # per step, i.e. a factor 1.35
 MAX_SHIFT = 0.3  # per step, relative to the primitive's largest half-extent (+ MIN_SHIFT)
@@ -229,9 +232,10 @@ def _unit(v):
 
 
 # ----------------------------------------------------------------------------- prune / merge
-def prune_primitives(a: Assembly, points, budget, seed=0, cost=0.0):
+def prune_primitives(a: Assembly, points, budget, seed=0, cost=0.0, guard=GAP_GUARD):
     """Greedily drop the primitive whose removal costs least while the score stays <= budget
-    or rises by at most ``cost`` per removal.
+    or rises by at most ``cost`` per removal, and no input point ends up farther than
+    ``guard`` outside the union (unless one already was that far: then no farther).
 
     -> (assembly, number removed)
     """
@@ -240,6 +244,7 @@ def prune_primitives(a: Assembly, points, budget, seed=0, cost=0.0):
     keep = np.arange(len(a))
     while len(keep) > 1:
         after = removal_scores(ev)
+        after[removal_gaps(ev) > max(guard, largest_gap(ev))] = np.inf
         i = int(np.argmin(after))
         if not after[i] <= max(budget, ev.score + cost):
             break
