@@ -68,7 +68,7 @@ MIN_FAR_POINTS = 5  # a cluster this far from the union ...
 FAR_GAP = 0.06  # ... (model frame) is completed below MIN_CLUSTER
 GAP_WEIGHT = 0.05  # replacements and rounds are judged on score + cost * count + this * fit.farthest
 OVERHANG = 0.07  # a primitive whose outer surface reaches this far from 4096 input points is replaced ...
-REPLACE_AFTER = 3  # ... up to this many times after the rounds
+REPLACE_AFTER = 1  # ... once after the rounds (3: HD 0.078 not 0.080 on held-out objects, 12% slower)
 MAX_POINTS = 4096  # larger inputs are subsampled (with ``seed``): the search needs shape, not density
 
 
