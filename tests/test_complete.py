@@ -13,6 +13,8 @@ from primitive_anything_addon.core.primitives import Assembly, euler_to_matrix
 from primitive_anything_addon.core.sampling import sample_union_surface
 from primitive_anything_addon.core.symmetry import Mirror, asymmetry
 
+from shapes import lamp, scattered  # tests/shapes.py
+
 X_PLANE = Mirror(np.array([1.0, 0.0, 0.0]), 0.0)
 
 
@@ -28,19 +30,6 @@ def five_boxes():
     return Assembly([0] * 5, [[0, 0, -0.5], [-0.5, 0, 0], [0.5, 0, 0.1], [0, 0.4, 0.3], [0, -0.3, 0.5]],
                     np.zeros((5, 3)),
                     [[0.6, 0.3, 0.08], [0.08, 0.3, 0.4], [0.1, 0.1, 0.5], [0.3, 0.05, 0.2], [0.2, 0.2, 0.1]])
-
-
-def lamp():
-    return Assembly([1, 1, 2, 0], [[0, 0, -0.55], [0, 0, -0.1], [0, 0, 0.45], [0.2, 0, 0.1]],
-                    [[0, 0, 0], [0, 0, 0], [0, 0, 0], [0, 0.5, 0.3]],
-                    [[0.3, 0.25, 0.04], [0.05, 0.05, 0.45], [0.3, 0.3, 0.2], [0.15, 0.05, 0.02]])
-
-
-def scattered(n=10, seed=1):
-    rng = np.random.default_rng(seed)
-    rot = rng.normal(0, 0.4, (n, 3)) * (rng.random((n, 1)) < 0.5)
-    return Assembly(rng.choice(3, n, p=[0.7, 0.2, 0.1]), rng.uniform(-0.55, 0.55, (n, 3)), rot,
-                    rng.uniform(0.04, 0.2, (n, 3)))
 
 
 def cloud(a, count=2048, seed=7):
@@ -94,7 +83,7 @@ def test_almost_empty_start_recovers_most_of_the_object():
     assert 5 <= len(out) <= 10
 
 
-CASES = {"chair": chair(), "lamp": lamp(), "scattered": scattered(), "five": five_boxes()}
+CASES = {"chair": chair(), "lamp": lamp(), "scattered": scattered(10), "five": five_boxes()}
 
 
 @pytest.mark.parametrize("name", CASES)
@@ -200,7 +189,6 @@ def test_pipeline_and_cli_switch():
     assert Settings().complete is True
     assert _settings(build_parser().parse_args(["abstract", "x.obj", "--no-complete"])).complete is False
     assert _settings(build_parser().parse_args(["abstract", "x.obj"])).complete is True
-
 
 
 def test_symmetrizing_keeps_max_primitives():

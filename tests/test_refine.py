@@ -18,25 +18,13 @@ from primitive_anything_addon.core.sampling import sample_primitives, sample_uni
 from primitive_anything_addon.core.symmetry import Mirror, asymmetry
 from primitive_anything_addon.core.tokenizer import decode, encode
 
+from shapes import lamp, scattered  # tests/shapes.py
+
 
 def chair(leg_kind=0):
     legs = [[x, y, -0.4] for x in (0.3, -0.3) for y in (0.3, -0.3)]
     return Assembly([0, 0] + [leg_kind] * 4, [[0, 0, 0], [0, -0.35, 0.4]] + legs, np.zeros((6, 3)),
                     [[0.4, 0.4, 0.05], [0.4, 0.05, 0.35]] + [[0.04, 0.04, 0.35]] * 4)
-
-
-def lamp():
-    """Cylinders and an ellipsoid, one of them tilted."""
-    return Assembly([1, 1, 2, 0], [[0, 0, -0.55], [0, 0, -0.1], [0, 0, 0.45], [0.2, 0, 0.1]],
-                    [[0, 0, 0], [0, 0, 0], [0, 0, 0], [0, 0.5, 0.3]],
-                    [[0.3, 0.25, 0.04], [0.05, 0.05, 0.45], [0.3, 0.3, 0.2], [0.15, 0.05, 0.02]])
-
-
-def scattered(n=12, seed=1):
-    rng = np.random.default_rng(seed)
-    rot = rng.normal(0, 0.4, (n, 3)) * (rng.random((n, 1)) < 0.5)
-    return Assembly(rng.choice(3, n, p=[0.7, 0.2, 0.1]), rng.uniform(-0.55, 0.55, (n, 3)), rot,
-                    rng.uniform(0.04, 0.2, (n, 3)))
 
 
 CASES = {"chair": chair(), "chair_cyl": chair(1), "lamp": lamp(), "scattered": scattered()}

@@ -1,0 +1,19 @@
+"""Test assemblies shared by the refinement and completion tests (model frame)."""
+import numpy as np
+
+from primitive_anything_addon.core.primitives import Assembly
+
+
+def lamp():
+    """Cylinders and an ellipsoid, one of them tilted."""
+    return Assembly([1, 1, 2, 0], [[0, 0, -0.55], [0, 0, -0.1], [0, 0, 0.45], [0.2, 0, 0.1]],
+                    [[0, 0, 0], [0, 0, 0], [0, 0, 0], [0, 0.5, 0.3]],
+                    [[0.3, 0.25, 0.04], [0.05, 0.05, 0.45], [0.3, 0.3, 0.2], [0.15, 0.05, 0.02]])
+
+
+def scattered(n=12, seed=1):
+    """n random primitives of every kind, half of them tilted."""
+    rng = np.random.default_rng(seed)
+    rot = rng.normal(0, 0.4, (n, 3)) * (rng.random((n, 1)) < 0.5)
+    return Assembly(rng.choice(3, n, p=[0.7, 0.2, 0.1]), rng.uniform(-0.55, 0.55, (n, 3)), rot,
+                    rng.uniform(0.04, 0.2, (n, 3)))
