@@ -57,3 +57,15 @@ def test_a_box_over_two_legs_and_the_air_between_is_replaced():
     assert info["rounds"] >= 1
     assert _gap(out, pts) < completion.OVERHANG < _gap(slab, pts)
     assert not np.any(np.all(np.abs(out.translation[:, :1]) < 0.2, axis=1) & (out.scale[:, 0] > 0.2))
+
+
+def test_mirrored_legs_survive_group_pruning():
+    table = thin_legged_table()
+    pts, _ = cloud(table)
+    score = evaluate(table, Layout.of(table.kinds, 0), pts).score
+    groups = [(0,), (1, 3), (2, 4)]  # the top alone, the legs in mirror pairs about x = 0
+    unguarded = completion.prune_groups(table, pts, groups, score, cost=0.02)
+    assert len(unguarded) < 5
+    kept = completion.prune_groups(table, pts, groups, score, cost=0.02, guard=GAP_GUARD)
+    assert len(kept) == 5
+    assert _gap(kept, pts) < GAP_GUARD < _gap(unguarded, pts)

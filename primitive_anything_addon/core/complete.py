@@ -41,9 +41,9 @@ import numpy as np
 
 from .canonical import canonicalize
 from .distance import signed_distance
-from .fit import Layout, drop, evaluate, farthest
+from .fit import Layout, drop, evaluate, farthest, largest_gap
 from .primitives import CUBOID, CYLINDER, ELLIPSOID, Assembly, matrix_to_euler
-from .refine import PRIMITIVE_COST, TOLERANCE, _unit, optimize, prune_primitives
+from .refine import GAP_GUARD, PRIMITIVE_COST, TOLERANCE, _unit, optimize, prune_primitives
 from .symmetry import mirror_partners, symmetrize
 
 GAP = 0.03  # model frame (longest side 1.6): an input point farther than this outside is uncovered
@@ -432,13 +432,16 @@ def settle(a: Assembly, new: Assembly, points, normals=None, *, mirror=None, tol
     else:
         partner = np.where(keep[1] >= 0, keep[1], np.arange(len(cand)))  # unpaired: alone
         groups = sorted({tuple(sorted({i, int(partner[i])})) for i in range(len(cand))})
-        cand = prune_groups(cand, points, groups, s + tolerance, seed, cost)
+        # Mirror groups are guarded: a pair of legs goes in one step and leaves the largest
+        # gap (held-out objects: HD 0.105 -> 0.096, CD and IoU unchanged, EMD +5%).
+        cand = prune_groups(cand, points, groups, s + tolerance, seed, cost, guard=GAP_GUARD)
     return canonicalize(cand)
 
 
-def prune_groups(a: Assembly, points, groups, budget, seed=0, cost=0.0):
+def prune_groups(a: Assembly, points, groups, budget, seed=0, cost=0.0, guard=None):
     """Greedily drop whole groups (index tuples) while the score stays <= budget or rises by at
-    most ``cost`` per primitive dropped.  -> Assembly"""
+    most ``cost`` per primitive dropped, and (with ``guard``) no input point ends up farther
+    than ``guard`` outside the union (unless one already was: then no farther).  -> Assembly"""
     layout = Layout.of(a.kinds, seed)
     ev = evaluate(a, layout, points, all_samples=True)
     alive = list(range(len(a)))
@@ -451,6 +454,8 @@ def prune_groups(a: Assembly, points, groups, budget, seed=0, cost=0.0):
             e, lay = ev, layout
             for pos in sorted((alive.index(i) for i in g), reverse=True):
                 e, lay = drop(e, lay, pos)
+            if guard is not None and largest_gap(e) > max(guard, largest_gap(ev)):
+                continue
             trials.append((e.score - cost * len(g), g, e, lay))
         if not trials:
             break
