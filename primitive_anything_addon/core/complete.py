@@ -41,7 +41,7 @@ import numpy as np
 
 from .canonical import canonicalize
 from .distance import signed_distance
-from .fit import Layout, drop, evaluate, farthest, largest_gap
+from .fit import Layout, drop, evaluate, largest_gap, score, score_and_gap
 from .primitives import CUBOID, CYLINDER, ELLIPSOID, Assembly, matrix_to_euler
 from .refine import GAP_GUARD, PRIMITIVE_COST, TOLERANCE, _unit, optimize, prune_primitives
 from .symmetry import mirror_partners, symmetrize
@@ -93,7 +93,7 @@ def complete(assembly: Assembly, points, normals=None, *, mirror=None, max_primi
     """
     points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
     a = canonicalize(assembly)
-    start = _score(a, points, seed) if len(points) else float("nan")
+    start = score(a, points, seed) if len(points) else float("nan")
     info = {"rounds": 0, "added": 0, "score": (start, start)}
     if len(points) == 0:
         return a, info
@@ -124,7 +124,7 @@ def complete(assembly: Assembly, points, normals=None, *, mirror=None, max_primi
                        overhang_only=True, **settings)
     info["added"] = len(a) - len(assembly)
     if info["rounds"]:
-        info["score"] = (start, _score(a, full, seed))
+        info["score"] = (start, score(a, full, seed))
     return a, info
 
 
@@ -371,7 +371,7 @@ def initial_guesses(points, seed=0):
     guesses = [Assembly([CUBOID], [centre], [euler], [half]),
                Assembly([CYLINDER], [centre], [matrix_to_euler(R[:, perm])], [half[perm]]),
                Assembly([ELLIPSOID], [centre], [euler], [half])]
-    return guesses, [_score(g, points, seed) for g in guesses]
+    return guesses, [score(g, points, seed) for g in guesses]
 
 
 def oriented_box(points, turns=ORIENT_TURNS):
@@ -471,14 +471,5 @@ def prune_groups(a: Assembly, points, groups, budget, seed=0, cost=0.0, guard=No
 def _worth(a: Assembly, points, seed=0):
     """fit.score + GAP_WEIGHT * fit.farthest: a bare thin leg is worth filling and a box over
     two legs and the air between them worth splitting, though the mean barely sees either."""
-    if len(a) == 0:
-        return float("inf")
-    ev = evaluate(a, Layout.of(a.kinds, seed), points)
-    return ev.score + GAP_WEIGHT * farthest(ev)
-
-
-def _score(a: Assembly, points, seed=0):
-    """fit.score (completion scores many small assemblies)."""
-    if len(a) == 0:
-        return float("inf")
-    return evaluate(a, Layout.of(a.kinds, seed), points).score
+    s, gap = score_and_gap(a, points, seed)
+    return s + GAP_WEIGHT * gap

@@ -254,6 +254,14 @@ def score(assembly: Assembly, points, seed=0) -> float:
     return evaluate(assembly, Layout.of(assembly.kinds, seed), np.asarray(points, dtype=np.float64)).score
 
 
+def score_and_gap(assembly: Assembly, points, seed=0) -> tuple[float, float]:
+    """(score, farthest) from one evaluation: the mean fit and the Hausdorff estimate."""
+    if len(assembly) == 0:
+        return float("inf"), float("inf")
+    ev = evaluate(assembly, Layout.of(assembly.kinds, seed), np.asarray(points, dtype=np.float64))
+    return ev.score, farthest(ev)
+
+
 def removal_scores(ev: Evaluation):
     """Score after removing each primitive alone, from one evaluation.  -> (n,) float.
 

@@ -25,7 +25,7 @@ import numpy as np
 from .canonical import canonicalize
 from .complete import MAX_PRIMITIVES
 from .complete import complete as complete_assembly
-from .fit import Layout, evaluate, farthest, score
+from .fit import score, score_and_gap
 from .primitives import Assembly
 from .refine import MAX_POINTS, PRIMITIVE_COST
 from .refine import refine as refine_assembly
@@ -33,9 +33,9 @@ from .snapping import TOLERANCE as SNAP_TOLERANCE
 from .snapping import snap_contacts
 from .symmetry import detect_mirror, symmetrize
 
-SYMMETRY_SLACK = (1.05, 1e-3)
+SYMMETRY_SLACK = (1.05, 1e-3)  # keep the symmetric fit if score <= free * a + b
 FARTHEST_WEIGHT = 0.15  # choosing between answers, the largest gap counts this much (HD)
-SCRATCH = True  # let an abstraction built from the points alone compete (with completion)  # keep the symmetric fit if score <= free * a + b
+SCRATCH = True  # let an abstraction built from the points alone compete (with completion)
 
 
 def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmetry=True, snap=True,
@@ -87,7 +87,7 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
     if snap:
         options = [snap_contacts(o, snap_tolerance, mirror=plane) if len(o) else o for o in options]
     needed = measure or len(options) > 1
-    judge = _measure if len(options) > 1 else lambda o, p, s: (score(o, p, s), 0.0)
+    judge = score_and_gap if len(options) > 1 else lambda o, p, s: (score(o, p, s), 0.0)
     sample = points
     if len(options) > 1 and len(points) > MAX_POINTS:  # choosing needs shape, not density
         sample = points[np.random.default_rng(seed).choice(len(points), MAX_POINTS, replace=False)]
@@ -103,8 +103,3 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
             "worth": dict(zip(sources, worth))}
     return a, info
 
-
-def _measure(a: Assembly, points, seed=0):
-    """(score, farthest gap): fit.farthest, both directions of the Hausdorff distance."""
-    ev = evaluate(a, Layout.of(a.kinds, seed), points)
-    return ev.score, farthest(ev)
