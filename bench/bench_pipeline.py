@@ -185,7 +185,7 @@ def evaluate(item, args):
 
     name, v, f, truth = item
     model = load_model(args.weights)  # cached per process
-    settings = pipeline.Settings(n_points=args.points, seed=args.seed)
+    settings = pipeline.Settings(n_points=args.points, seed=args.seed, detail=args.detail)
     v, f, M = pipeline.prepare_mesh(v, f)
     vm = normalize.apply(M, v)
     ref, ref_normals = metrics.visible_surface_points(vm, f, metrics.N_SAMPLES, seed=args.seed)
@@ -219,10 +219,11 @@ def main(argv=None):
     ap.add_argument("--out", default=os.path.join(ROOT, "reports", "benchmark"))
     ap.add_argument("--points", type=int, default=pipeline.Settings.n_points)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--detail", type=float, default=pipeline.Settings.detail, help="refinement's Detail setting")
     ap.add_argument("--no-images", action="store_true")
     ap.add_argument("--jobs", type=int, default=1, help="inputs scored in parallel processes (times are per process)")
     args = ap.parse_args(argv)
-    settings = pipeline.Settings(n_points=args.points, seed=args.seed)
+    settings = pipeline.Settings(n_points=args.points, seed=args.seed, detail=args.detail)
     os.makedirs(os.path.join(args.out, "images"), exist_ok=True)
     inputs = list(mesh_inputs(args.meshes) if args.meshes else synthetic_inputs(args.count))
     source = f"meshes in `{args.meshes}`" if args.meshes else \

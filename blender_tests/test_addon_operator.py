@@ -198,7 +198,7 @@ def test_panel_defaults_equal_the_core_defaults(installed):
     op = bpy.ops.object.primitive_anything_abstract.get_rna_type().properties
     shared = [p.identifier for p in group if hasattr(defaults, p.identifier)]
     assert {"n_points", "seed", "temperature", "top_k", "top_p", "max_primitives", "quality",
-            "refine", "refine_strength", "symmetry", "snap", "complete"} <= set(shared)
+            "refine", "refine_strength", "detail", "symmetry", "snap", "complete"} <= set(shared)
     for name in shared:
         want = getattr(defaults, name)
         assert group[name].default == pytest.approx(want) if not isinstance(want, str) else group[name].default == want

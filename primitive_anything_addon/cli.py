@@ -94,7 +94,7 @@ def _settings(args):
 
     return Settings(n_points=args.points, seed=args.seed, temperature=args.temperature, top_k=args.top_k, top_p=args.top_p,
                     max_primitives=args.max_primitives, quality=args.quality, attempts=args.attempts, refine=not args.no_refine,
-                    refine_strength=args.refine_strength, symmetry=not args.no_symmetry, snap=not args.no_snap,
+                    refine_strength=args.refine_strength, detail=args.detail, symmetry=not args.no_symmetry, snap=not args.no_snap,
                     complete=not args.no_complete)
 
 
@@ -156,6 +156,7 @@ def build_parser():
     a.add_argument("--attempts", type=int, default=4, help="answers the model makes; the best-fitting one is kept (default 4)")
     a.add_argument("--no-refine", action="store_true")
     a.add_argument("--refine-strength", type=float, default=1.0)
+    a.add_argument("--detail", type=float, default=0.5, help="0: fewer, bigger blocks ... 1: more, smaller parts (default 0.5)")
     a.add_argument("--no-symmetry", action="store_true")
     a.add_argument("--no-snap", action="store_true")
     a.add_argument("--no-complete", action="store_true", help="do not add primitives for uncovered parts")

@@ -48,6 +48,7 @@ def parse_args(argv):
     ap.add_argument("--top-k", type=int)
     ap.add_argument("--top-p", type=float)
     ap.add_argument("--refine-strength", type=float)
+    ap.add_argument("--detail", type=float, help="0: fewer, bigger blocks ... 1: more, smaller parts")
     ap.add_argument("--no-refine", dest="refine", action="store_false", default=None)
     ap.add_argument("--no-symmetry", dest="symmetry", action="store_false", default=None)
     ap.add_argument("--no-snap", dest="snap", action="store_false", default=None, help="keep small gaps")
@@ -114,7 +115,7 @@ def file_stem(name, taken):
 
 def operator_kwargs(args):
     names = ("seed", "n_points", "max_primitives", "quality", "attempts", "temperature", "top_k", "top_p",
-             "refine_strength", "refine", "symmetry", "snap", "complete", "parent_to_source", "hide_source", "color_per_primitive")
+             "refine_strength", "detail", "refine", "symmetry", "snap", "complete", "parent_to_source", "hide_source", "color_per_primitive")
     return {n: getattr(args, n) for n in names if getattr(args, n) is not None}
 
 

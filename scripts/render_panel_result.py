@@ -161,7 +161,7 @@ def draw_panel(path):
     props = settings.bl_rna.properties
     sections = [
         ("Sampling", ["n_points", "seed", "temperature", "top_k", "top_p"]),
-        ("Model", ["max_primitives", "quality", "attempts", "refine", "refine_strength", "symmetry", "snap", "complete"]),
+        ("Model", ["max_primitives", "quality", "attempts", "refine", "refine_strength", "detail", "symmetry", "snap", "complete"]),
         ("Output", ["parent_to_source", "hide_source", "color_per_primitive", "replace_previous"]),
     ]
     font_path = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf"

@@ -120,6 +120,7 @@ def test_png_writes_a_picture(meshes, tiny_weights, tmp_path):
     (["box.ply", "--glb", "x.fbx"], "unknown mesh format"),  # was found after the JSON was written
     (["box.ply", "--png", "x.jpg"], "name it .png"),  # was PNG bytes in a .jpg file
     (["box.ply", "ball.off", "--points", "10"], "n_points must be between 256 and 200000"),  # was one line per file
+    (["box.ply", "--detail", "2"], "detail must be between 0 and 1"),
 ])
 def test_command_problems_stop_before_any_work(meshes, tmp_path, capsys, extra, message):
     (tmp_path / "FILE").write_text("")

@@ -56,6 +56,10 @@ def setting_properties(options):
         "refine_strength": FloatProperty(
             name="Strength", default=1.0, min=0.0, max=1.0, subtype="FACTOR", options=options,
             description="How far refinement may move the primitives from the model's guess"),
+        "detail": FloatProperty(
+            name="Detail", default=0.5, min=0.0, max=1.0, subtype="FACTOR", options=options,
+            description="Fewer, bigger blocks (0) or more, smaller parts (1): what a primitive must "
+                        "add to the fit for refinement to keep it"),
         "symmetry": BoolProperty(
             name="Symmetry", default=True, options=options,
             description="Make the result mirror-symmetric where the input is"),
@@ -122,7 +126,7 @@ def core_settings(src):
     return Settings(
         n_points=src.n_points, seed=src.seed, temperature=src.temperature, top_k=src.top_k,
         top_p=src.top_p, max_primitives=src.max_primitives, quality=src.quality, attempts=src.attempts,
-        refine=src.refine, refine_strength=src.refine_strength, symmetry=src.symmetry, snap=src.snap,
+        refine=src.refine, refine_strength=src.refine_strength, detail=src.detail, symmetry=src.symmetry, snap=src.snap,
         complete=src.complete,
     )
 

@@ -29,6 +29,9 @@ def draw_model(layout, s):
     sub = row.row(align=True)
     sub.active = s.refine
     sub.prop(s, "refine_strength")
+    sub = layout.row()
+    sub.active = s.refine
+    sub.prop(s, "detail")
     layout.prop(s, "symmetry")
     layout.prop(s, "snap")
     sub = layout.row()

@@ -25,6 +25,9 @@ MAX_ATTEMPTS = 16
 # answer's mistakes (a part missed, one box over several parts), not so hot that they fall apart.
 ATTEMPT_TEMPERATURE, ATTEMPT_TOP_P = 0.7, 0.9
 SELECTION_POINTS = 2048  # input points the attempts are compared on (i.i.d., so the first ones)
+# Detail 0..1 sets the price of a primitive in refinement: 0.5 is refine.PRIMITIVE_COST, each
+# end is DETAIL_SPAN times cheaper (1: more, smaller parts) or dearer (0: a few big blocks).
+DETAIL_SPAN = 10.0
 
 
 class InputError(ValueError):
@@ -44,6 +47,8 @@ class Settings:
     attempts : whole answers decoded (the first as the decoding settings say, the others
         sampled); the one that fits the input points best is kept
     refine, refine_strength : geometric refinement after decoding
+    detail : 0..1, how many parts refinement keeps and adds: each primitive must improve the
+        fit by a price that falls tenfold from 0.5 to 1 and rises tenfold from 0.5 to 0
     symmetry : detect a mirror plane and make the result exactly symmetric
     snap : close small gaps between parts that nearly touch
     complete : add primitives for parts of the input left uncovered (with refine only)
@@ -61,6 +66,7 @@ class Settings:
     attempts: int = 4
     refine: bool = True
     refine_strength: float = 1.0
+    detail: float = 0.5
     symmetry: bool = True
     snap: bool = True
     complete: bool = True
@@ -69,6 +75,8 @@ class Settings:
     def check(self):
         if not 0 <= self.refine_strength <= 1:
             raise InputError("refine_strength must be between 0 and 1")
+        if not 0 <= self.detail <= 1:
+            raise InputError(f"detail must be between 0 and 1, not {self.detail!r}")
         if self.quality not in QUALITY_MODES:
             raise InputError(f"quality must be one of {', '.join(QUALITY_MODES)}, not {self.quality!r}")
         if not 256 <= self.n_points <= 200_000:
@@ -81,6 +89,12 @@ class Settings:
             raise InputError(f"seed must be a whole number >= 0, not {self.seed!r}")
         if self.temperature < 0 or not 0 < self.top_p <= 1 or self.top_k < 0:
             raise InputError("temperature >= 0, top_k >= 0 and 0 < top_p <= 1 are required")
+
+    def primitive_cost(self):
+        """What one primitive must be worth in fit score for refinement to keep or add it."""
+        from .refine import PRIMITIVE_COST
+
+        return PRIMITIVE_COST * DETAIL_SPAN ** (1 - 2 * self.detail)
 
     def decode_options(self, attempt=0):
         """Options for one attempt: the first as set; later ones sampled, each with its own seed."""
@@ -227,6 +241,6 @@ def postprocess_stage(assembly, points, normals, settings, timings):
         assembly, _ = postprocess(assembly, points, normals, refine=settings.refine and settings.refine_strength > 0,
                                   symmetry=settings.symmetry, snap=settings.snap, complete=settings.complete,
                                   strength=settings.refine_strength, max_primitives=settings.max_primitives,
-                                  seed=settings.seed, measure=False)
+                                  seed=settings.seed, measure=False, cost=settings.primitive_cost())
     timings["refine"] = time.perf_counter() - t
     return assembly

@@ -1,0 +1,41 @@
+"""Detail: the price of a primitive in refinement, from a few big blocks to many small parts."""
+import numpy as np
+import pytest
+
+from primitive_anything_addon.core.pipeline import InputError, Settings, postprocess_stage
+from primitive_anything_addon.core.primitives import Assembly
+from primitive_anything_addon.core.refine import PRIMITIVE_COST
+from primitive_anything_addon.core.sampling import sample_union_surface
+
+
+def comb(teeth=6):
+    """A bar over a row of thin teeth: one box covers it roughly, seven boxes exactly."""
+    xs = np.linspace(-0.6, 0.6, teeth)
+    t = [[0, 0, 0.3]] + [[x, 0, -0.1] for x in xs]
+    s = [[0.7, 0.08, 0.06]] + [[0.03, 0.05, 0.35]] * teeth
+    return Assembly([0] * (teeth + 1), t, np.zeros((teeth + 1, 3)), s)
+
+
+def test_the_middle_is_the_refinement_price_and_detail_lowers_it():
+    assert Settings().detail == 0.5
+    assert Settings().primitive_cost() == pytest.approx(PRIMITIVE_COST)
+    costs = [Settings(detail=d).primitive_cost() for d in (0.0, 0.25, 0.5, 0.75, 1.0)]
+    assert all(a > b for a, b in zip(costs, costs[1:]))
+    assert costs[0] == pytest.approx(10 * PRIMITIVE_COST) and costs[-1] == pytest.approx(PRIMITIVE_COST / 10)
+
+
+@pytest.mark.parametrize("detail", [-0.1, 1.5])
+def test_detail_is_range_checked(detail):
+    with pytest.raises(InputError, match="detail"):
+        Settings(detail=detail).check()
+
+
+def test_detail_decides_how_many_parts_refinement_keeps():
+    truth = comb()
+    points, normals, _ = sample_union_surface(truth, 4096, 0)
+    counts = {}
+    for d in (0.0, 1.0):
+        out = postprocess_stage(truth.copy(), points, normals, Settings(detail=d), {})
+        counts[d] = len(out)
+    assert counts[1.0] == len(truth)  # every tooth is worth its price
+    assert counts[0.0] < len(truth) // 2  # a tooth is not: a few blocks cover the comb
