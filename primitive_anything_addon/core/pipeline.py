@@ -47,8 +47,7 @@ class Settings:
     attempts : whole answers decoded (the first as the decoding settings say, the others
         sampled); the one that fits the input points best is kept
     refine, refine_strength : geometric refinement after decoding
-    detail : 0..1, how many parts refinement keeps and adds: each primitive must improve the
-        fit by a price that falls tenfold from 0.5 to 1 and rises tenfold from 0.5 to 0
+    detail : 0..1, how many parts refinement keeps and adds (``primitive_cost``)
     symmetry : detect a mirror plane and make the result exactly symmetric
     snap : close small gaps between parts that nearly touch
     complete : add primitives for parts of the input left uncovered (with refine only)
