@@ -259,6 +259,7 @@ def test_an_answer_from_the_points_alone_competes(monkeypatch):
     the one with the least score + cost * count is kept."""
     import primitive_anything_addon.core.postprocess as pp
 
+    monkeypatch.setattr(pp, "BOARDS", False)  # the board answer has its own tests (test_boards.py)
     truth = table()
     pts, nrm = cloud(truth)
     ref = cloud(truth, 4000, 8)[0]

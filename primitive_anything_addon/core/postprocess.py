@@ -13,15 +13,19 @@
    (in mirror pairs when a plane is used), pruning what the additions make useless; and,
    started from nothing, builds a second answer from the points alone (``SCRATCH``): an
    undertrained decoder's answer can sit in a local minimum refinement cannot leave (one
-   box over a table's top and legs), and the points often say more than the decoder;
+   box over a table's top and legs), and the points often say more than the decoder; and a
+   third from a box per flat panel the samples show (``BOARDS``, boards.py: completion alone
+   covers a hollow bookshelf with one box, its shelves hidden inside);
 5. ``snap_contacts`` closes the small gaps quantization leaves, mirror pairs kept exact.
    With completion the answers are all snapped, the one with the least
-   score + ``cost`` * count kept (each primitive must pay for itself).
+   score + ``cost`` * count + ``FARTHEST_WEIGHT`` * largest gap kept (each primitive must
+   pay for itself).
 """
 from __future__ import annotations
 
 import numpy as np
 
+from .boards import board_boxes
 from .canonical import canonicalize
 from .complete import MAX_PRIMITIVES
 from .complete import complete as complete_assembly
@@ -36,6 +40,7 @@ from .symmetry import detect_mirror, symmetrize
 SYMMETRY_SLACK = (1.05, 1e-3)  # keep the symmetric fit if score <= free * a + b
 FARTHEST_WEIGHT = 0.15  # choosing between answers, the largest gap counts this much (HD)
 SCRATCH = True  # let an abstraction built from the points alone compete (with completion)
+BOARDS = True  # ... and one seeded with a box per flat panel (boards.py; with completion)
 
 
 def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmetry=True, snap=True,
@@ -52,7 +57,9 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
     cost : what one primitive is worth in score units (at strength 1): pruning, merging and
         completion minimize score + cost * count
     returns (Assembly, info) with info = {"mirror": plane dict or None, "score": (before,
-    after), "primitives": (before, after), "completed": primitives completion added (net)}
+    after), "primitives": (before, after), "completed": primitives completion added (net),
+    "source": which answer was kept, "worth": {source: what the choice minimized},
+    "options": {source: Assembly}}
     """
     points = np.asarray(points, dtype=np.float64)
     nan = float("nan")
@@ -84,6 +91,11 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
                                          seed=seed, cost=cost * strength)
             if len(fresh):
                 options.append(fresh), sources.append("scratch")
+        if BOARDS:
+            panels = from_boards(points, normals, plane, strength=strength, seed=seed, prune=prune, merge=merge,
+                                 max_primitives=max_primitives, cost=cost)
+            if len(panels):
+                options.append(panels), sources.append("boards")
     if snap:
         options = [snap_contacts(o, snap_tolerance, mirror=plane) if len(o) else o for o in options]
     needed = measure or len(options) > 1
@@ -100,6 +112,24 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
     a, after = options[pick], scores[pick]
     info = {"mirror": None if plane is None else plane.to_dict(), "score": (before, after),
             "primitives": (len(assembly), len(a)), "completed": len(a) - len(options[0]), "source": sources[pick],
-            "worth": dict(zip(sources, worth))}
+            "worth": dict(zip(sources, worth)), "options": dict(zip(sources, options))}
     return a, info
+
+
+def from_boards(points, normals, plane=None, *, strength=1.0, seed=0, prune=True, merge=True,
+                max_primitives=MAX_PRIMITIVES, cost=PRIMITIVE_COST):
+    """An answer seeded with one box per board (boards.py), refined (symmetric about
+    ``plane`` when one is given) and completed; empty when the input shows no boards."""
+    seeded = board_boxes(points, normals)
+    if len(seeded) == 0:
+        return seeded
+    a = refine_assembly(seeded, points, normals, strength, seed, prune, merge, cost=cost)
+    if plane is not None and len(a):
+        a = symmetrize(a, plane)
+        if len(a) > max_primitives:
+            return Assembly()
+        a = refine_assembly(a, points, normals, strength, seed, mirror=plane)
+    a, _ = complete_assembly(a, points, normals, mirror=plane, max_primitives=max_primitives, seed=seed,
+                             cost=cost * strength)
+    return a
 

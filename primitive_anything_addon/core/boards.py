@@ -1,0 +1,128 @@
+"""Boards: one box per flat panel of a shape built from boards (shelves, cabinets, tables, walls).
+
+    from primitive_anything_addon.core.boards import board_boxes
+    seed = board_boxes(points, normals)        # model frame; may be empty
+
+Completion grows boxes over *uncovered* points, so a hollow shape such as a bookshelf is
+covered at once by one box over the whole, its shelves hidden inside it where no later round
+sees them; and volume cuts cannot find the panels either, since a shell's parts fill the same
+bounding box as the whole.  The panels show in the samples instead: the two faces of a board
+are parallel planes a board's thickness apart, each a patch of samples whose normals agree.
+
+1. frame: the shape's own box axes (``complete.oriented_box``; a blocked-out model's
+   panels follow them);
+2. per axis: the samples whose normal is within ``ALIGN`` of it, grouped along the axis into
+   planes (runs with no gap above ``PLANE_GAP``, at most ``PLANE_SPREAD`` thick: a curved
+   cap chains into a thick run and is no plane), each cut into connected patches;
+3. patches on parallel planes at most ``MAX_THICKNESS`` apart whose footprints overlap are
+   paired, nearest first, each patch once: a board spans both planes and both footprints.
+   Normal signs are not used (real files' windings are not to be trusted), and nearest
+   first keeps two boards facing each other across a narrow gap from becoming one.
+
+The boards only seed an answer: postprocess refines and completes them and lets the result
+compete with the others (a solid cube's six faces pair with nothing and give no boards).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .complete import MIN_HALF, PERCENTILE, oriented_box, voxel_clusters
+from .primitives import CUBOID, Assembly, matrix_to_euler
+
+ALIGN = 0.95  # |normal . axis| at least this: the sample lies on a face across that axis
+PLANE_GAP = 0.004  # model frame: samples of one plane are this close along its axis ...
+PLANE_SPREAD = 0.012  # ... and the plane is at most this thick (5-95 percentiles)
+MAX_THICKNESS = 0.12  # two faces farther apart than this are not one board
+MIN_PATCH = 0.004  # share of the samples a face patch needs ...
+MIN_PATCH_POINTS = 12  # ... and at least this many
+MIN_OVERLAP = 0.5  # footprints must share this much of the smaller one's area
+MAX_BOARDS = 32  # the largest boards kept (a seed: completion and pruning do the rest)
+
+
+def board_boxes(points, normals, max_boards=MAX_BOARDS) -> Assembly:
+    """Boxes for the boards found in surface samples (model frame).  -> Assembly (boxes only)
+
+    points, normals : (m, 3) float (normals of any sign; None gives no boards)
+    """
+    if normals is None or len(points) < 2 * MIN_PATCH_POINTS:
+        return Assembly()
+    points = np.asarray(points, dtype=np.float64)
+    normals = np.asarray(normals, dtype=np.float64)
+    normals = normals / np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-12)
+    centre, R, _ = oriented_box(points)
+    u, nu = (points - centre) @ R, np.abs(normals @ R)
+    min_points = max(MIN_PATCH_POINTS, int(MIN_PATCH * len(points)))
+    boxes = []
+    for k in range(3):
+        patches = [p for rows in _planes(u[:, k], nu[:, k] >= ALIGN, min_points)
+                   for p in _patches(u[rows], rows, k, min_points)]
+        boxes += _pair(patches, k)
+    if not boxes:
+        return Assembly()
+    boxes.sort(key=lambda b: -b[2])
+    centres = np.array([centre + R @ c for c, _, _ in boxes[:max_boards]])
+    halves = np.array([h for _, h, _ in boxes[:max_boards]])
+    euler = np.repeat(matrix_to_euler(R)[None], len(centres), 0)
+    return Assembly(np.full(len(centres), CUBOID), centres, euler, halves)
+
+
+def _planes(coord, aligned, min_points):
+    """Index arrays of the aligned samples grouped into thin planes across one axis."""
+    rows = np.flatnonzero(aligned)
+    if len(rows) < min_points:
+        return []
+    rows = rows[np.argsort(coord[rows], kind="stable")]
+    c = coord[rows]
+    breaks = np.flatnonzero(np.diff(c) > PLANE_GAP) + 1
+    out = []
+    for run in np.split(rows, breaks):
+        if len(run) < min_points:
+            continue
+        lo, hi = np.percentile(coord[run], [5.0, 95.0])
+        if hi - lo <= PLANE_SPREAD:
+            out.append(run)
+    return out
+
+
+def _patches(u, rows, k, min_points):
+    """One plane's connected patches: (level, footprint lo (2,), hi (2,), count)."""
+    others = [j for j in range(3) if j != k]
+    labels = voxel_clusters(u)
+    out = []
+    for c in range(labels.max() + 1 if len(labels) else 0):
+        p = u[labels == c]
+        if len(p) < min_points:
+            continue
+        lo, hi = np.percentile(p[:, others], [PERCENTILE, 100.0 - PERCENTILE], axis=0)
+        out.append((float(np.median(p[:, k])), lo, hi, len(p)))
+    return out
+
+
+def _overlap(a, b):
+    """Shared footprint area as a share of the smaller footprint."""
+    inter = np.prod(np.maximum(np.minimum(a[2], b[2]) - np.maximum(a[1], b[1]), 0.0))
+    small = min(np.prod(a[2] - a[1]), np.prod(b[2] - b[1]))
+    return inter / small if small > 0 else 0.0
+
+
+def _pair(patches, k):
+    """Boards from one axis's patches, nearest pairs first.  -> [(centre (3,), half (3,), count)]"""
+    others = [j for j in range(3) if j != k]
+    pairs = []
+    for i in range(len(patches)):
+        for j in range(i + 1, len(patches)):
+            d = abs(patches[i][0] - patches[j][0])
+            if 0 < d <= MAX_THICKNESS and _overlap(patches[i], patches[j]) >= MIN_OVERLAP:
+                pairs.append((d, i, j))
+    used, boards = set(), []
+    for d, i, j in sorted(pairs):
+        if i in used or j in used:
+            continue
+        used |= {i, j}
+        a, b = patches[i], patches[j]
+        lo, hi = np.minimum(a[1], b[1]), np.maximum(a[2], b[2])
+        centre, half = np.zeros(3), np.zeros(3)
+        centre[k], half[k] = (a[0] + b[0]) / 2.0, max(d / 2.0, MIN_HALF)
+        centre[others], half[others] = (lo + hi) / 2.0, np.maximum((hi - lo) / 2.0, MIN_HALF)
+        boards.append((centre, half, a[3] + b[3]))
+    return boards
