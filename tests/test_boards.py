@@ -78,3 +78,14 @@ def test_a_hollow_bookshelf_is_not_one_box():
     assert 6 <= len(out) <= 10
     assert chamfer(out, ref) < chamfer(one_box, ref) * 0.6
     assert chamfer(out, ref) < chamfer(truth, ref) + 0.01
+
+
+def test_legs_flush_with_a_table_top_make_no_panel():
+    """The legs' outer faces and the top's edge share a plane and touch: one patch that does not
+    fill its footprint, so it is no board (it used to become a wall from leg to leg)."""
+    legs = [[x, y, -0.2] for x in (0.46, -0.46) for y in (0.46, -0.46)]
+    table = Assembly([0] * 5, [[0, 0, 0.47]] + legs, np.zeros((5, 3)), [[0.5, 0.5, 0.03]] + [[0.04, 0.04, 0.64]] * 4)
+    found = board_boxes(*cloud(table))
+    assert len(found) >= 1  # the top
+    wide = np.sort(np.abs(found.scale), axis=1)[:, 1] > 0.2  # two long sides: a panel
+    assert np.all(found.translation[wide, 2] > 0.4)  # every panel is the top, none spans the legs

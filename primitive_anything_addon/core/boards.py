@@ -14,6 +14,8 @@ are parallel planes a board's thickness apart, each a patch of samples whose nor
 2. per axis: the samples whose normal is within ``ALIGN`` of it, grouped along the axis into
    planes (runs with no gap above ``PLANE_GAP``, at most ``PLANE_SPREAD`` thick: a curved
    cap chains into a thick run and is no plane), each cut into connected patches;
+   Patches that do not fill their footprint are not faces: the legs of a table flush with
+   its top's edge, joined by that edge, lie in one plane but make no panel;
 3. patches on parallel planes at most ``MAX_THICKNESS`` apart whose footprints overlap are
    paired, nearest first, each patch once: a board spans both planes and both footprints.
    Normal signs are not used (real files' windings are not to be trusted), and nearest
@@ -36,6 +38,8 @@ MAX_THICKNESS = 0.12  # two faces farther apart than this are not one board
 MIN_PATCH = 0.004  # share of the samples a face patch needs ...
 MIN_PATCH_POINTS = 12  # ... and at least this many
 MIN_OVERLAP = 0.5  # footprints must share this much of the smaller one's area
+MIN_FILL = 0.5  # a face's samples must fill this share of its footprint (a board's face is whole)
+FILL_CELL_POINTS = 2.0  # ... counted on a grid with this many samples per cell if it were (86% filled)
 MAX_BOARDS = 32  # the largest boards kept (a seed: completion and pruning do the rest)
 
 
@@ -94,8 +98,21 @@ def _patches(u, rows, k, min_points):
         if len(p) < min_points:
             continue
         lo, hi = np.percentile(p[:, others], [PERCENTILE, 100.0 - PERCENTILE], axis=0)
-        out.append((float(np.median(p[:, k])), lo, hi, len(p)))
+        if _fill(p[:, others], lo, hi) >= MIN_FILL:
+            out.append((float(np.median(p[:, k])), lo, hi, len(p)))
     return out
+
+
+def _fill(p2, lo, hi):
+    """Share of the footprint [lo, hi] that the 2D samples occupy, on a grid as fine as
+    the samples' count allows (about FILL_CELL_POINTS per cell if they filled it)."""
+    span = np.maximum(hi - lo, 1e-9)
+    inside = p2[np.all((p2 >= lo) & (p2 <= hi), axis=1)]
+    if len(inside) == 0:
+        return 0.0
+    cells = np.maximum(np.round(span / np.sqrt(np.prod(span) * FILL_CELL_POINTS / len(inside))), 1).astype(int)
+    idx = np.minimum(((inside - lo) / span * cells).astype(int), cells - 1)
+    return len(np.unique(idx[:, 0] * cells[1] + idx[:, 1])) / float(np.prod(cells))
 
 
 def _overlap(a, b):
