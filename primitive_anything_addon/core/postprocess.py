@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .boards import board_boxes
+from .boards import MAX_BOARDS, board_boxes
 from .canonical import canonicalize
 from .complete import MAX_PRIMITIVES
 from .complete import complete as complete_assembly
@@ -120,7 +120,7 @@ def from_boards(points, normals, plane=None, *, strength=1.0, seed=0, prune=True
                 max_primitives=MAX_PRIMITIVES, cost=PRIMITIVE_COST):
     """An answer seeded with one box per board (boards.py), refined (symmetric about
     ``plane`` when one is given) and completed; empty when the input shows no boards."""
-    seeded = board_boxes(points, normals)
+    seeded = board_boxes(points, normals, max_boards=min(MAX_BOARDS, max_primitives))
     if len(seeded) == 0:
         return seeded
     a = refine_assembly(seeded, points, normals, strength, seed, prune, merge, cost=cost)
