@@ -89,3 +89,19 @@ def test_legs_flush_with_a_table_top_make_no_panel():
     assert len(found) >= 1  # the top
     wide = np.sort(np.abs(found.scale), axis=1)[:, 1] > 0.2  # two long sides: a panel
     assert np.all(found.translation[wide, 2] > 0.4)  # every panel is the top, none spans the legs
+
+
+def test_tilted_boards_are_found_in_their_own_direction():
+    """A lean-to: two boards tilted 35 degrees either way about x, off the shape's box axes."""
+    tilt = np.radians(35.0)
+    lean = Assembly([0, 0], [[0, -0.3, 0], [0, 0.3, 0]], [[tilt, 0, 0], [-tilt, 0, 0]], [[0.5, 0.02, 0.45]] * 2)
+    found = board_boxes(*cloud(lean))
+    assert len(found) == 2
+    from primitive_anything_addon.core.primitives import euler_to_matrix
+
+    for i in range(2):
+        j = int(np.argmin(np.linalg.norm(found.translation - lean.translation[i], axis=1)))
+        assert np.linalg.norm(found.translation[j] - lean.translation[i]) < 0.04
+        thin = euler_to_matrix(found.rotation[j])[:, int(np.argmin(found.scale[j]))]
+        assert abs(thin @ euler_to_matrix(lean.rotation[i])[:, 1]) > 0.99  # the same board normal
+        assert np.min(found.scale[j]) < 0.03

@@ -9,9 +9,10 @@ sees them; and volume cuts cannot find the panels either, since a shell's parts 
 bounding box as the whole.  The panels show in the samples instead: the two faces of a board
 are parallel planes a board's thickness apart, each a patch of samples whose normals agree.
 
-1. frame: the shape's own box axes (``complete.oriented_box``; a blocked-out model's
-   panels follow them);
-2. per axis: the samples whose normal is within ``ALIGN`` of it, grouped along the axis into
+1. directions: the shape's own box axes (``complete.oriented_box``; a blocked-out model's
+   panels mostly follow them), then the directions most of the remaining normals share
+   (``frames``: a tilted chair back);
+2. per direction: the samples whose normal is within ``ALIGN`` of it, grouped along it into
    planes (runs with no gap above ``PLANE_GAP``, at most ``PLANE_SPREAD`` thick: a curved
    cap chains into a thick run and is no plane), each cut into connected patches;
    Patches that do not fill their footprint are not faces: the legs of a table flush with
@@ -41,6 +42,8 @@ MIN_OVERLAP = 0.5  # footprints must share this much of the smaller one's area
 MIN_FILL = 0.5  # a face's samples must fill this share of its footprint (a board's face is whole)
 FILL_CELL_POINTS = 2.0  # ... counted on a grid with this many samples per cell if it were (86% filled)
 MAX_BOARDS = 32  # the largest boards kept (a seed: completion and pruning do the rest)
+EXTRA_DIRECTIONS = 3  # panel directions looked for besides the box axes ...
+DIRECTION_TRIALS = 256  # ... each the best of about this many of the remaining normals
 
 
 def board_boxes(points, normals, max_boards=MAX_BOARDS) -> Assembly:
@@ -54,20 +57,42 @@ def board_boxes(points, normals, max_boards=MAX_BOARDS) -> Assembly:
     normals = np.asarray(normals, dtype=np.float64)
     normals = normals / np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-12)
     centre, R, _ = oriented_box(points)
-    u, nu = (points - centre) @ R, np.abs(normals @ R)
     min_points = max(MIN_PATCH_POINTS, int(MIN_PATCH * len(points)))
     boxes = []
-    for k in range(3):
-        patches = [p for rows in _planes(u[:, k], nu[:, k] >= ALIGN, min_points)
-                   for p in _patches(u[rows], rows, k, min_points)]
-        boxes += _pair(patches, k)
+    for F in frames(R, normals, min_points):  # the panel normal is each frame's third axis
+        u, aligned = (points - centre) @ F, np.abs(normals @ F[:, 2]) >= ALIGN
+        patches = [p for rows in _planes(u[:, 2], aligned, min_points) for p in _patches(u[rows], rows, 2, min_points)]
+        boxes += [(centre + F @ c, h, n, F) for c, h, n in _pair(patches, 2)]
     if not boxes:
         return Assembly()
-    boxes.sort(key=lambda b: -b[2])
-    centres = np.array([centre + R @ c for c, _, _ in boxes[:max_boards]])
-    halves = np.array([h for _, h, _ in boxes[:max_boards]])
-    euler = np.repeat(matrix_to_euler(R)[None], len(centres), 0)
-    return Assembly(np.full(len(centres), CUBOID), centres, euler, halves)
+    boxes = sorted(boxes, key=lambda b: -b[2])[:max_boards]
+    return Assembly(np.full(len(boxes), CUBOID), [b[0] for b in boxes], [matrix_to_euler(b[3]) for b in boxes],
+                    [b[1] for b in boxes])
+
+
+def frames(R, normals, min_points, extra=EXTRA_DIRECTIONS):
+    """Proper rotations whose third column is a panel direction: the shape's three box axes,
+    then up to ``extra`` directions shared by many of the other samples' normals (a tilted
+    chair back, a lean-to), each with the box axis most across it as its first column."""
+    out = [R[:, [(k + 1) % 3, (k + 2) % 3, k]] for k in range(3)]  # cyclic: det stays +1
+    rest = normals[np.all(np.abs(normals @ R) < ALIGN, axis=1)]
+    for _ in range(extra):
+        if len(rest) < 2 * min_points:
+            break
+        trial = rest[:: max(1, len(rest) // DIRECTION_TRIALS)]
+        counts = (np.abs(trial @ rest.T) >= ALIGN).sum(1)
+        if counts.max() < 2 * min_points:
+            break
+        d = trial[int(np.argmax(counts))]
+        near = rest[np.abs(rest @ d) >= ALIGN]
+        d = (near * np.sign(near @ d)[:, None]).mean(0)  # the mean of the agreeing normals, signs aligned
+        d /= np.linalg.norm(d)
+        e1 = R[:, int(np.argmin(np.abs(R.T @ d)))]
+        e1 = e1 - (e1 @ d) * d
+        e1 /= np.linalg.norm(e1)
+        out.append(np.stack([e1, np.cross(d, e1), d], axis=1))
+        rest = rest[np.abs(rest @ d) < ALIGN]
+    return out
 
 
 def _planes(coord, aligned, min_points):
