@@ -16,10 +16,12 @@ and as Y-up glTF (GLB), so that they line up with the input in any viewer.
 from __future__ import annotations
 
 import argparse
+import multiprocessing
 import os
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
+from contextlib import contextmanager
 from concurrent.futures.process import BrokenProcessPool
 
 import numpy as np
@@ -30,6 +32,9 @@ EXTENSIONS = (".obj", ".ply", ".stl", ".off", ".glb", ".gltf")
 MAX_FILE_BYTES = 2 * 1024**3
 
 UP_TO_WORLD = UP_TO_Z  # file axes -> Z-up world, as Blender's importers turn them
+# Parallel workers get one BLAS thread each: N workers each starting a thread per core would
+# ask N times the CPU (the parent's own NumPy has loaded already and keeps its threads).
+THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 
 
 class CliError(Exception):
@@ -252,7 +257,8 @@ def main(argv=None):
     failed = 0
     try:
         if len(files) > 1 and jobs > 1:
-            with ProcessPoolExecutor(min(jobs, len(files))) as pool:
+            with _single_threaded_workers(), ProcessPoolExecutor(
+                    min(jobs, len(files)), mp_context=multiprocessing.get_context("spawn")) as pool:
                 outcomes = pool.map(run_one, files, [args] * len(files), [many] * len(files))
                 failed = _report(outcomes)
         else:
@@ -261,6 +267,22 @@ def main(argv=None):
         print("error: a worker process died (out of memory?); run again with fewer -j jobs", file=sys.stderr)
         return 1
     return 1 if failed else 0
+
+
+@contextmanager
+def _single_threaded_workers():
+    """THREAD_VARIABLES set to 1 while the pool runs: spawned workers read them as NumPy
+    loads (forked ones would inherit the parent's thread pool, so the pool spawns)."""
+    saved = {k: os.environ.get(k) for k in THREAD_VARIABLES}
+    os.environ.update(dict.fromkeys(THREAD_VARIABLES, "1"))
+    try:
+        yield
+    finally:
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
 
 
 def _report(outcomes):

@@ -202,3 +202,32 @@ def test_glb_lines_up_with_the_input_whatever_up_the_model_used(meshes, tiny_wei
     expected.apply_transform(Z_UP_TO_Y_UP @ up_to_z_matrix(importer_up(name)))
     glb = trimesh.load(tmp_path / "a.glb", force="mesh")
     np.testing.assert_allclose(glb.bounds, expected.bounds, atol=1e-4)
+
+
+def test_parallel_workers_get_one_blas_thread_each(meshes, tiny_weights, tmp_path, monkeypatch):
+    """N workers with a BLAS thread per core each would ask N times the CPU: the pool spawns
+    (forked workers keep the parent's threads) with the thread variables at 1, restored after."""
+    seen = {}
+
+    class RecordingPool:
+        def __init__(self, workers, mp_context=None):
+            seen["start"] = mp_context.get_start_method()
+
+        def __enter__(self):
+            return self
+
+        def __exit__(self, *exc):
+            return False
+
+        def map(self, fn, files, *rest):
+            seen["env"] = {k: os.environ.get(k) for k in cli.THREAD_VARIABLES}
+            return [(True, f) for f in files]
+
+    monkeypatch.setenv("PRIMITIVE_ANYTHING_WEIGHTS", str(tiny_weights))
+    monkeypatch.setenv("OMP_NUM_THREADS", "7")
+    monkeypatch.delenv("MKL_NUM_THREADS", raising=False)
+    monkeypatch.setattr(cli, "ProcessPoolExecutor", RecordingPool)
+    code = cli.main(["abstract", str(meshes / "box.ply"), str(meshes / "ball.off"), "-o", str(tmp_path / "out"), "-j", "2"])
+    assert code == 0 and seen["start"] == "spawn"
+    assert set(seen["env"].values()) == {"1"}
+    assert os.environ["OMP_NUM_THREADS"] == "7" and "MKL_NUM_THREADS" not in os.environ
