@@ -143,6 +143,8 @@ def expand_inputs(inputs):
 
 
 def build_parser():
+    from .core.pipeline import QUALITY_MODES, Settings
+
     ap = argparse.ArgumentParser(prog="python -m primitive_anything_addon", description="Abstract meshes into cubes, cylinders and spheres.")
     sub = ap.add_subparsers(dest="command", required=True)
     a = sub.add_parser("abstract", help="abstract mesh files (OBJ/PLY/STL/OFF/GLB) into primitives")
@@ -151,17 +153,20 @@ def build_parser():
     a.add_argument("--glb", nargs="?", const=True, default=None, help="also write the primitives as GLB (path for one input)")
     a.add_argument("--png", nargs="?", const=True, default=None, help="also write a picture: input beside result")
     a.add_argument("--up", choices=("default", "x", "y", "z", "auto"), default="default")
-    a.add_argument("--points", type=int, default=4096, help="surface samples")
-    a.add_argument("--seed", type=int, default=0)
-    a.add_argument("--temperature", type=float, default=0.0)
-    a.add_argument("--top-k", type=int, default=0)
-    a.add_argument("--top-p", type=float, default=1.0)
-    a.add_argument("--max-primitives", type=int, default=64)
-    a.add_argument("--quality", choices=("fast", "best"), default="fast")
-    a.add_argument("--attempts", type=int, default=4, help="answers the model makes; the best-fitting one is kept (default 4)")
+    d = Settings()  # one source for the defaults: the panel and the batch script read it too
+    a.add_argument("--points", type=int, default=d.n_points, help="surface samples")
+    a.add_argument("--seed", type=int, default=d.seed)
+    a.add_argument("--temperature", type=float, default=d.temperature)
+    a.add_argument("--top-k", type=int, default=d.top_k)
+    a.add_argument("--top-p", type=float, default=d.top_p)
+    a.add_argument("--max-primitives", type=int, default=d.max_primitives)
+    a.add_argument("--quality", choices=QUALITY_MODES, default=d.quality)
+    a.add_argument("--attempts", type=int, default=d.attempts,
+                   help=f"answers the model makes; the best-fitting one is kept (default {d.attempts})")
     a.add_argument("--no-refine", action="store_true")
-    a.add_argument("--refine-strength", type=float, default=1.0)
-    a.add_argument("--detail", type=float, default=0.5, help="0: fewer, bigger blocks ... 1: more, smaller parts (default 0.5)")
+    a.add_argument("--refine-strength", type=float, default=d.refine_strength)
+    a.add_argument("--detail", type=float, default=d.detail,
+                   help=f"0: fewer, bigger blocks ... 1: more, smaller parts (default {d.detail})")
     a.add_argument("--no-symmetry", action="store_true")
     a.add_argument("--no-snap", action="store_true")
     a.add_argument("--no-complete", action="store_true", help="do not add primitives for uncovered parts")

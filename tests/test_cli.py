@@ -231,3 +231,11 @@ def test_parallel_workers_get_one_blas_thread_each(meshes, tiny_weights, tmp_pat
     assert code == 0 and seen["start"] == "spawn"
     assert set(seen["env"].values()) == {"1"}
     assert os.environ["OMP_NUM_THREADS"] == "7" and "MKL_NUM_THREADS" not in os.environ
+
+
+def test_command_line_defaults_are_the_pipeline_defaults():
+    """No second copy of the defaults: the parsed defaults give Settings() exactly."""
+    from primitive_anything_addon.core.pipeline import Settings
+
+    args = cli.build_parser().parse_args(["abstract", "x.obj"])
+    assert cli._settings(args) == Settings()
