@@ -192,3 +192,23 @@ def test_primitive_cost_removes_a_redundant_duplicate(clouds):
     priced = refine(start, pts, nrm, tolerance=0.0)
     assert len(free) == 7 and len(priced) == 6
     assert score(priced, pts) < score(free, pts) + PRIMITIVE_COST
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_group_removals_match_dropping_each_group(seed):
+    """Pruning ranks every group by the score and gap after removing it, without building an
+    evaluation per group: the numbers must be what dropping the group's members gives."""
+    from primitive_anything_addon.core.fit import Layout, drop, evaluate, group_removals, largest_gap
+
+    a = scattered(9, seed)
+    pts = sample_union_surface(lamp(), 1500, seed)[0]  # an input the assembly fits badly: many owners
+    layout = Layout.of(a.kinds, 0)
+    ev = evaluate(a, layout, pts, all_samples=True)
+    groups = [(0,), (3,), (1, 2), (4, 8), (5, 6), (7,)]
+    scores, gaps = group_removals(ev, groups)
+    for g, s, gap in zip(groups, scores, gaps):
+        e, lay = ev, layout
+        for i in sorted(g, reverse=True):
+            e, lay = drop(e, lay, i)
+        assert s == pytest.approx(e.score, rel=1e-9, abs=1e-12)
+        assert gap == pytest.approx(largest_gap(e), rel=1e-9, abs=1e-12)

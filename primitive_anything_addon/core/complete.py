@@ -41,7 +41,7 @@ import numpy as np
 
 from .canonical import canonicalize
 from .distance import signed_distance
-from .fit import Layout, drop, evaluate, largest_gap, score, score_and_gap
+from .fit import Layout, drop, evaluate, group_removals, largest_gap, score, score_and_gap
 from .primitives import CUBOID, CYLINDER, ELLIPSOID, Assembly, matrix_to_euler
 from .refine import GAP_GUARD, PRIMITIVE_COST, TOLERANCE, _unit, optimize, prune_primitives
 from .symmetry import mirror_partners, symmetrize
@@ -447,22 +447,19 @@ def prune_groups(a: Assembly, points, groups, budget, seed=0, cost=0.0, guard=No
     alive = list(range(len(a)))
     groups = list(groups)
     while groups:
-        trials = []
-        for g in groups:
-            if len(alive) - len(g) < 1:
-                continue
-            e, lay = ev, layout
-            for pos in sorted((alive.index(i) for i in g), reverse=True):
-                e, lay = drop(e, lay, pos)
-            if guard is not None and largest_gap(e) > max(guard, largest_gap(ev)):
-                continue
-            trials.append((e.score - cost * len(g), g, e, lay))
+        trials = [g for g in groups if len(alive) - len(g) >= 1]
         if not trials:
             break
-        _, g, e, lay = min(trials, key=lambda t: t[0])
-        if not e.score <= max(budget, ev.score + cost * len(g)):
+        scores, gaps = group_removals(ev, [[alive.index(i) for i in g] for g in trials])
+        worth = scores - cost * np.array([len(g) for g in trials])
+        if guard is not None:
+            worth[gaps > max(guard, largest_gap(ev))] = np.inf
+        j = int(np.argmin(worth))
+        if not np.isfinite(worth[j]) or not scores[j] <= max(budget, ev.score + cost * len(trials[j])):
             break
-        ev, layout = e, lay
+        g = trials[j]
+        for pos in sorted((alive.index(i) for i in g), reverse=True):
+            ev, layout = drop(ev, layout, pos)
         alive = [i for i in alive if i not in g]
         groups.remove(g)
     return a.subset(alive)

@@ -315,6 +315,38 @@ def removal_gaps(ev: Evaluation):
     return np.maximum(worst, largest_gap(ev))
 
 
+def group_removals(ev: Evaluation, groups):
+    """(score, largest_gap) after removing each group of primitives (column tuples of one or
+    two; each group must leave a primitive), from one evaluation.  -> (g,) float, (g,) float
+
+    Needs ``evaluate(..., all_samples=True)``; gives what ``drop`` on each member would,
+    without building the evaluations.  Input side: a point's distance becomes the best of
+    its three nearest primitives outside the group.  Union side: the group's quadrature
+    points go, and a point it alone covered comes out.
+    """
+    m, n = ev.sd.shape
+    member = np.zeros((n, len(groups)), dtype=bool)
+    for j, g in enumerate(groups):
+        member[list(g), j] = True
+    k = min(3, n)
+    idx = np.argpartition(ev.sd, k - 1, axis=1)[:, :k] if n > k else np.tile(np.arange(n), (m, 1))
+    val = np.take_along_axis(ev.sd, idx, axis=1)
+    order = np.argsort(val, axis=1, kind="stable")
+    idx, val = np.take_along_axis(idx, order, axis=1), np.take_along_axis(val, order, axis=1)
+    first = np.argmax(~member[idx], axis=1)  # (m, g): the nearest primitive outside each group
+    best = np.take_along_axis(val, first, axis=1)
+    forward = np.abs(best).mean(0)
+    gaps = np.maximum(best.max(0), 0.0)
+
+    alive = ~member[ev.owner]  # (K, g)
+    covers = ev.cover.sum(1)[:, None] - ev.cover.astype(np.int64) @ member.astype(np.int64)
+    outer = alive & (covers == 0)
+    wd = ev.weight * ev.nn_dist
+    num, den = wd @ outer, ev.weight @ outer
+    backward = np.where(den > 0, num / np.maximum(den, 1e-300), 0.0)
+    return forward + backward, gaps
+
+
 def closest_on_owner(assembly: Assembly, points, own):
     """For each input point, the closest point on its owning primitive.
 
