@@ -69,3 +69,15 @@ def test_mirrored_legs_survive_group_pruning():
     kept = completion.prune_groups(table, pts, groups, score, cost=0.02, guard=GAP_GUARD)
     assert len(kept) == 5
     assert _gap(kept, pts) < GAP_GUARD < _gap(unguarded, pts)
+
+
+def test_pruning_groups_that_share_a_member():
+    """A mirror match that is not mutual gives groups sharing a primitive: dropping one group
+    must leave the rest of the other (it raised ValueError once)."""
+    from primitive_anything_addon.core import complete as completion
+
+    a = Assembly([0] * 5, [[0, 0, 0], [0.02, 0, 0], [0.04, 0, 0], [0, 0.6, 0], [0, -0.6, 0]], np.zeros((5, 3)),
+                 [[0.2, 0.2, 0.2]] * 3 + [[0.1, 0.1, 0.1]] * 2)
+    pts, _, _ = sample_union_surface(a.subset([0, 3, 4]), 1500, 0)
+    out = completion.prune_groups(a, pts, [(0, 1), (1, 2), (3,), (4,)], budget=0.0, cost=0.01)
+    assert len(out) == 3  # the duplicates go, the two small boxes stay

@@ -461,7 +461,8 @@ def prune_groups(a: Assembly, points, groups, budget, seed=0, cost=0.0, guard=No
         for pos in sorted((alive.index(i) for i in g), reverse=True):
             ev, layout = drop(ev, layout, pos)
         alive = [i for i in alive if i not in g]
-        groups.remove(g)
+        # groups may share a member (a mirror match that is not mutual): what is left of them stays
+        groups = [h for h in (tuple(i for i in h if i not in g) for h in groups) if h]
     return a.subset(alive)
 
 
