@@ -1,7 +1,9 @@
 """Test assemblies shared by the refinement and completion tests (model frame)."""
 import numpy as np
 
+from primitive_anything_addon.core.fit import nearest
 from primitive_anything_addon.core.primitives import Assembly
+from primitive_anything_addon.core.sampling import sample_union_surface
 
 
 def lamp():
@@ -17,3 +19,9 @@ def scattered(n=12, seed=1):
     rot = rng.normal(0, 0.4, (n, 3)) * (rng.random((n, 1)) < 0.5)
     return Assembly(rng.choice(3, n, p=[0.7, 0.2, 0.1]), rng.uniform(-0.55, 0.55, (n, 3)), rot,
                     rng.uniform(0.04, 0.2, (n, 3)))
+
+
+def chamfer(a, ref, count=4000, seed=11):
+    """Independent check: the metric's sampling (random, outer surface of the union)."""
+    p, _, _ = sample_union_surface(a, count, seed)
+    return nearest(ref, p)[1].mean() + nearest(p, ref)[1].mean()

@@ -5,10 +5,11 @@
 import numpy as np
 
 from primitive_anything_addon.core.boards import board_boxes
-from primitive_anything_addon.core.fit import nearest
 from primitive_anything_addon.core.postprocess import postprocess
 from primitive_anything_addon.core.primitives import Assembly
 from primitive_anything_addon.core.sampling import sample_union_surface
+
+from shapes import chamfer  # tests/shapes.py
 
 
 def bookshelf():
@@ -22,11 +23,6 @@ def bookshelf():
 def cloud(a, count=4096, seed=3):
     p, n, _ = sample_union_surface(a, count, seed)
     return p, n
-
-
-def chamfer(a, ref, count=4000, seed=11):
-    p, _, _ = sample_union_surface(a, count, seed)
-    return nearest(ref, p)[1].mean() + nearest(p, ref)[1].mean()
 
 
 def test_every_board_of_a_bookshelf_is_found():

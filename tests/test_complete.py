@@ -13,7 +13,7 @@ from primitive_anything_addon.core.primitives import Assembly, euler_to_matrix
 from primitive_anything_addon.core.sampling import sample_union_surface
 from primitive_anything_addon.core.symmetry import Mirror, asymmetry
 
-from shapes import lamp, scattered  # tests/shapes.py
+from shapes import chamfer, lamp, scattered  # tests/shapes.py
 
 X_PLANE = Mirror(np.array([1.0, 0.0, 0.0]), 0.0)
 
@@ -35,12 +35,6 @@ def five_boxes():
 def cloud(a, count=2048, seed=7):
     p, n, _ = sample_union_surface(a, count, seed)
     return p, n
-
-
-def chamfer(a, ref, count=4000, seed=11):
-    """Independent check: the metric's sampling (random, outer surface of the union)."""
-    p, _, _ = sample_union_surface(a, count, seed)
-    return nearest(ref, p)[1].mean() + nearest(p, ref)[1].mean()
 
 
 def test_missing_leg_comes_back():

@@ -61,8 +61,8 @@ def board_boxes(points, normals, max_boards=MAX_BOARDS) -> Assembly:
     boxes = []
     for F in frames(R, normals, min_points):  # the panel normal is each frame's third axis
         u, aligned = (points - centre) @ F, np.abs(normals @ F[:, 2]) >= ALIGN
-        patches = [p for rows in _planes(u[:, 2], aligned, min_points) for p in _patches(u[rows], rows, 2, min_points)]
-        boxes += [(centre + F @ c, h, n, F) for c, h, n in _pair(patches, 2)]
+        patches = [p for rows in _planes(u[:, 2], aligned, min_points) for p in _patches(u[rows], min_points)]
+        boxes += [(centre + F @ c, h, n, F) for c, h, n in _pair(patches)]
     if not boxes:
         return Assembly()
     boxes = sorted(boxes, key=lambda b: -b[2])[:max_boards]
@@ -113,18 +113,18 @@ def _planes(coord, aligned, min_points):
     return out
 
 
-def _patches(u, rows, k, min_points):
-    """One plane's connected patches: (level, footprint lo (2,), hi (2,), count)."""
-    others = [j for j in range(3) if j != k]
+def _patches(u, min_points):
+    """One plane's connected patches, in frame coordinates (the plane across the third axis):
+    [(level, footprint lo (2,), hi (2,), count)]."""
     labels = voxel_clusters(u)
     out = []
     for c in range(labels.max() + 1 if len(labels) else 0):
         p = u[labels == c]
         if len(p) < min_points:
             continue
-        lo, hi = np.percentile(p[:, others], [PERCENTILE, 100.0 - PERCENTILE], axis=0)
-        if _fill(p[:, others], lo, hi) >= MIN_FILL:
-            out.append((float(np.median(p[:, k])), lo, hi, len(p)))
+        lo, hi = np.percentile(p[:, :2], [PERCENTILE, 100.0 - PERCENTILE], axis=0)
+        if _fill(p[:, :2], lo, hi) >= MIN_FILL:
+            out.append((float(np.median(p[:, 2])), lo, hi, len(p)))
     return out
 
 
@@ -147,9 +147,9 @@ def _overlap(a, b):
     return inter / small if small > 0 else 0.0
 
 
-def _pair(patches, k):
-    """Boards from one axis's patches, nearest pairs first.  -> [(centre (3,), half (3,), count)]"""
-    others = [j for j in range(3) if j != k]
+def _pair(patches):
+    """Boards from one frame's patches, nearest pairs first (frame coordinates).
+    -> [(centre (3,), half (3,), count)]"""
     pairs = []
     for i in range(len(patches)):
         for j in range(i + 1, len(patches)):
@@ -164,7 +164,7 @@ def _pair(patches, k):
         a, b = patches[i], patches[j]
         lo, hi = np.minimum(a[1], b[1]), np.maximum(a[2], b[2])
         centre, half = np.zeros(3), np.zeros(3)
-        centre[k], half[k] = (a[0] + b[0]) / 2.0, max(d / 2.0, MIN_HALF)
-        centre[others], half[others] = (lo + hi) / 2.0, np.maximum((hi - lo) / 2.0, MIN_HALF)
+        centre[2], half[2] = (a[0] + b[0]) / 2.0, max(d / 2.0, MIN_HALF)
+        centre[:2], half[:2] = (lo + hi) / 2.0, np.maximum((hi - lo) / 2.0, MIN_HALF)
         boards.append((centre, half, a[3] + b[3]))
     return boards
