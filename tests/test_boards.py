@@ -6,7 +6,7 @@ import numpy as np
 
 from primitive_anything_addon.core.boards import board_boxes
 from primitive_anything_addon.core.postprocess import postprocess
-from primitive_anything_addon.core.primitives import Assembly
+from primitive_anything_addon.core.primitives import Assembly, euler_to_matrix
 from primitive_anything_addon.core.sampling import sample_union_surface
 
 from shapes import chamfer  # tests/shapes.py
@@ -93,8 +93,6 @@ def test_tilted_boards_are_found_in_their_own_direction():
     lean = Assembly([0, 0], [[0, -0.3, 0], [0, 0.3, 0]], [[tilt, 0, 0], [-tilt, 0, 0]], [[0.5, 0.02, 0.45]] * 2)
     found = board_boxes(*cloud(lean))
     assert len(found) == 2
-    from primitive_anything_addon.core.primitives import euler_to_matrix
-
     for i in range(2):
         j = int(np.argmin(np.linalg.norm(found.translation - lean.translation[i], axis=1)))
         assert np.linalg.norm(found.translation[j] - lean.translation[i]) < 0.04

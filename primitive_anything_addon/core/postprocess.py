@@ -69,12 +69,10 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
     if refine and len(points):
         a = refine_assembly(a, points, normals, strength, seed, prune, merge, cost=cost)
     if plane is not None and len(a):
-        sym = symmetrize(a, plane)
-        if len(sym) > max_primitives:  # the added mirror images would break the size limit
+        sym = _symmetric(a, plane, points, normals, strength, seed, max_primitives, polish=refine and len(points))
+        if sym is None:
             plane = None
         else:
-            if refine and len(points):
-                sym = refine_assembly(sym, points, normals, strength, seed, mirror=plane)
             free, tied = score(a, points, seed), score(sym, points, seed)
             if tied <= free * SYMMETRY_SLACK[0] + SYMMETRY_SLACK[1]:
                 a = sym
@@ -125,11 +123,18 @@ def from_boards(points, normals, plane=None, *, strength=1.0, seed=0, prune=True
         return seeded
     a = refine_assembly(seeded, points, normals, strength, seed, prune, merge, cost=cost)
     if plane is not None and len(a):
-        a = symmetrize(a, plane)
-        if len(a) > max_primitives:
+        a = _symmetric(a, plane, points, normals, strength, seed, max_primitives)
+        if a is None:
             return Assembly()
-        a = refine_assembly(a, points, normals, strength, seed, mirror=plane)
     a, _ = complete_assembly(a, points, normals, mirror=plane, max_primitives=max_primitives, seed=seed,
                              cost=cost * strength)
     return a
 
+
+def _symmetric(a, plane, points, normals, strength, seed, max_primitives, polish=True):
+    """``a`` paired up about ``plane`` and (with ``polish``) refined keeping the pairs exact, or
+    None when the added mirror images would break the size limit."""
+    sym = symmetrize(a, plane)
+    if len(sym) > max_primitives:
+        return None
+    return refine_assembly(sym, points, normals, strength, seed, mirror=plane) if polish else sym
