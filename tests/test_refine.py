@@ -146,6 +146,15 @@ def test_signed_distance_matches_dense_sampling(kind):
     assert np.allclose(np.linalg.norm(u - c, axis=1), np.abs(d))
 
 
+
+def test_a_known_bound_keeps_the_row_minimum_exact():
+    a = scattered(8, seed=2)
+    p = np.random.default_rng(0).uniform(-0.8, 0.8, (500, 3))
+    exact = signed_distance(a, p)
+    bound = exact[:, :4].min(1)  # the first four primitives' distances, known
+    rest = signed_distance(a.subset(np.arange(4, 8)), p, exact=False, bound=bound)
+    assert np.allclose(np.minimum(bound, rest.min(1)), exact.min(1), atol=1e-12)
+
 def test_core_modules_need_only_numpy():
     blocker = (
         "import sys\n"

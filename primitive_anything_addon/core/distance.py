@@ -182,18 +182,19 @@ def _curved_bounds(kind, u, s):
     return combine(lo), combine(hi)
 
 
-def signed_distance(assembly: Assembly, points, exact=True):
+def signed_distance(assembly: Assembly, points, exact=True, bound=None):
     """(m, n) signed distance of every point to every primitive's surface (negative inside).
 
     With ``exact=False`` the curved primitives are only solved where they could be the
     nearest one: a pair whose cheap lower bound (``_curved_bounds``) already exceeds the
     row's best upper bound gets that lower bound instead (so every row's minimum and argmin
-    stay exact; the other entries do not).
+    stay exact; the other entries do not).  ``bound`` (m,): each row's distance to other
+    primitives, known already; with ``exact=False`` only min(bound, row) is then exact.
     """
     points = np.asarray(points, dtype=np.float64)
     out = np.empty((len(points), len(assembly)))
     curved = []
-    best = np.full(len(points), np.inf)  # an upper bound of each row's minimum
+    best = np.full(len(points), np.inf) if bound is None else np.array(bound, dtype=np.float64)
     for kind in sorted(np.unique(assembly.kinds)):
         cols = np.flatnonzero(assembly.kinds == kind)
         sub = assembly.subset(cols)

@@ -158,7 +158,7 @@ class Layout:
     @staticmethod
     def build(kinds, seed=0, budget=SAMPLE_BUDGET):
         kinds = np.asarray(kinds)
-        per = int(np.clip(budget // max(1, len(kinds)), MIN_PER_PRIMITIVE, MAX_PER_PRIMITIVE))
+        per = per_primitive(len(kinds), budget)
         rng = np.random.default_rng(seed)
         patterns = {k: fn(per, rng) for k, fn in _PATTERNS.items()}
         owner, q, nc, count = [], [], [], []
@@ -175,6 +175,11 @@ class Layout:
         keep = self.owner != i
         owner = self.owner[keep]
         return Layout(owner - (owner > i), self.q[keep], self.nc[keep], self.count[keep])
+
+
+def per_primitive(n, budget=SAMPLE_BUDGET):
+    """The pattern size each primitive of an n-primitive layout is drawn with."""
+    return int(np.clip(budget // max(1, n), MIN_PER_PRIMITIVE, MAX_PER_PRIMITIVE))
 
 
 @lru_cache(maxsize=256)
@@ -222,13 +227,7 @@ def evaluate(assembly: Assembly, layout: Layout, points, all_samples=False) -> E
     uncovers what it buried and hands its points to the second-nearest primitive).
     """
     o = layout.owner
-    R = assembly.rotations()[o]  # (K, 3, 3)
-    s = assembly.scale[o]
-    x = assembly.translation[o] + np.einsum("kij,kj->ki", R, layout.q * s)
-    normal = np.einsum("kij,kj->ki", R, layout.nc / s)
-    normal /= np.maximum(norm3(normal), 1e-12)[:, None]
-    weight = area_weights(assembly.kinds[o], s, layout.q, layout.nc) / layout.count
-
+    x, normal, weight = quadrature(assembly, layout)
     cover = contains(assembly, x + CONTACT_EPS * normal)  # (K, n)
     cover[np.arange(len(o)), o] = False
     outer = ~cover.any(1)
@@ -245,6 +244,17 @@ def evaluate(assembly: Assembly, layout: Layout, points, all_samples=False) -> E
     w = weight[outer]
     backward = float((w * nn_dist[outer]).sum() / w.sum()) if w.sum() > 0 else 0.0
     return Evaluation(forward + backward, forward, backward, x, normal, weight, cover, outer, nn, nn_dist, sd, own, o)
+
+
+def quadrature(assembly: Assembly, layout: Layout):
+    """World quadrature points, unit normals and area weights (K,) of the layout's pattern."""
+    o = layout.owner
+    R = assembly.rotations()[o]  # (K, 3, 3)
+    s = assembly.scale[o]
+    x = assembly.translation[o] + np.einsum("kij,kj->ki", R, layout.q * s)
+    normal = np.einsum("kij,kj->ki", R, layout.nc / s)
+    normal /= np.maximum(norm3(normal), 1e-12)[:, None]
+    return x, normal, area_weights(assembly.kinds[o], s, layout.q, layout.nc) / layout.count
 
 
 def score(assembly: Assembly, points, seed=0) -> float:

@@ -9,14 +9,16 @@
    while keeping the pairs exact.  The symmetric answer is kept unless it fits clearly
    worse than the free one (then the plane was wrong for this abstraction) or its added
    mirror images take it over ``max_primitives``;
-4. ``complete`` adds primitives for parts of the input the assembly leaves uncovered
+4. ``switch_kinds`` (kinds.py) gives a refined primitive another kind where that fits clearly
+   better (the decoder's round top on a square table), mirror pairs together;
+5. ``complete`` adds primitives for parts of the input the assembly leaves uncovered
    (in mirror pairs when a plane is used), pruning what the additions make useless; and,
    started from nothing, builds a second answer from the points alone (``SCRATCH``): an
    undertrained decoder's answer can sit in a local minimum refinement cannot leave (one
    box over a table's top and legs), and the points often say more than the decoder; and a
    third from a box per flat panel the samples show (``BOARDS``, boards.py: completion alone
    covers a hollow bookshelf with one box, its shelves hidden inside);
-5. ``snap_contacts`` closes the small gaps quantization leaves, mirror pairs kept exact.
+6. ``snap_contacts`` closes the small gaps quantization leaves, mirror pairs kept exact.
    With completion the answers are all snapped, the one with the least
    score + ``cost`` * count + ``FARTHEST_WEIGHT`` * largest gap kept (each primitive must
    pay for itself).
@@ -30,6 +32,7 @@ from .canonical import canonicalize
 from .complete import MAX_PRIMITIVES
 from .complete import complete as complete_assembly
 from .fit import score, score_and_gap
+from .kinds import switch_kinds
 from .primitives import Assembly
 from .refine import MAX_POINTS, PRIMITIVE_COST
 from .refine import refine as refine_assembly
@@ -41,6 +44,7 @@ SYMMETRY_SLACK = (1.05, 1e-3)  # keep the symmetric fit if score <= free * a + b
 FARTHEST_WEIGHT = 0.15  # choosing between answers, the largest gap counts this much (HD)
 SCRATCH = True  # let an abstraction built from the points alone compete (with completion)
 BOARDS = True  # ... and one seeded with a box per flat panel (boards.py; with completion)
+SWITCH = True  # let refined primitives change kind before completion (kinds.py)
 
 
 def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmetry=True, snap=True,
@@ -78,6 +82,8 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
                 a = sym
             else:
                 plane = None
+    if SWITCH and refine and len(points) and strength > 0:
+        a, _ = switch_kinds(a, points, normals, mirror=plane, seed=seed)
     options, sources = [a], ["decoded"]
     if complete and refine and len(points) and strength > 0:
         done, report = complete_assembly(a, points, normals, mirror=plane, max_primitives=max_primitives, seed=seed,
@@ -126,6 +132,8 @@ def from_boards(points, normals, plane=None, *, strength=1.0, seed=0, prune=True
         a = _symmetric(a, plane, points, normals, strength, seed, max_primitives)
         if a is None:
             return Assembly()
+    if SWITCH:
+        a, _ = switch_kinds(a, points, normals, mirror=plane, seed=seed)
     a, _ = complete_assembly(a, points, normals, mirror=plane, max_primitives=max_primitives, seed=seed,
                              cost=cost * strength)
     return a
