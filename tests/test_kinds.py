@@ -109,3 +109,21 @@ def test_swapped_scores_equal_a_full_evaluation():
         both = a.copy()
         both.kinds[[0, 1]] = ELLIPSOID
         assert np.isclose(judge.score(both, [0, 1]), score(both, p), rtol=1e-9)
+
+
+def test_the_chosen_answer_gets_its_kinds_revisited(monkeypatch):
+    from primitive_anything_addon.core import postprocess as pp
+
+    bottle = Assembly([CYLINDER, CYLINDER], [[0, 0, -0.2], [0, 0, 0.5]], np.zeros((2, 3)),
+                      [[0.3, 0.3, 0.5], [0.1, 0.1, 0.25]])
+    p, n = cloud(bottle)
+    boxed_neck = Assembly([CYLINDER, CUBOID], bottle.translation, np.zeros((2, 3)), bottle.scale)
+
+    def completion(a, *args, **kw):  # a completion that fits the neck with a box
+        return (boxed_neck, {"rounds": 1}) if len(a) == 1 else (Assembly(), {"rounds": 0})
+
+    monkeypatch.setattr(pp, "complete_assembly", completion)
+    monkeypatch.setattr(pp, "BOARDS", False)
+    out, info = pp.postprocess(bottle.subset([0]), p, n, symmetry=False)
+    assert info["source"] == "completed"
+    assert list(out.kinds) == [CYLINDER, CYLINDER]

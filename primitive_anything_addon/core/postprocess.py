@@ -10,7 +10,9 @@
    worse than the free one (then the plane was wrong for this abstraction) or its added
    mirror images take it over ``max_primitives``;
 4. ``switch_kinds`` (kinds.py) gives a refined primitive another kind where that fits clearly
-   better (the decoder's round top on a square table), mirror pairs together;
+   better (the decoder's round top on a square table), mirror pairs together; the chosen
+   answer, if not the decoded one, gets the same once more (completion fits a box to a
+   bottle's neck unless a cylinder is clearly better), kept if it is worth no more;
 5. ``complete`` adds primitives for parts of the input the assembly leaves uncovered
    (in mirror pairs when a plane is used), pruning what the additions make useless; and,
    started from nothing, builds a second answer from the points alone (``SCRATCH``): an
@@ -44,7 +46,7 @@ SYMMETRY_SLACK = (1.05, 1e-3)  # keep the symmetric fit if score <= free * a + b
 FARTHEST_WEIGHT = 0.15  # choosing between answers, the largest gap counts this much (HD)
 SCRATCH = True  # let an abstraction built from the points alone compete (with completion)
 BOARDS = True  # ... and one seeded with a box per flat panel (boards.py; with completion)
-SWITCH = True  # let refined primitives change kind before completion (kinds.py)
+SWITCH = True  # let refined primitives change kind (kinds.py), before completion and after the choice
 
 
 def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmetry=True, snap=True,
@@ -100,6 +102,7 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
                                  max_primitives=max_primitives, cost=cost)
             if len(panels):
                 options.append(panels), sources.append("boards")
+    unsnapped = list(options)
     if snap:
         options = [snap_contacts(o, snap_tolerance, mirror=plane) if len(o) else o for o in options]
     needed = measure or len(options) > 1
@@ -114,6 +117,13 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
         worth = [w if len(o) <= max_primitives else np.inf for w, o in zip(worth, options)]
     pick = int(np.nanargmin(worth)) if len(options) > 1 and not np.isnan(worth).all() else 0
     a, after = options[pick], scores[pick]
+    if SWITCH and pick > 0 and len(a):  # completion's additions get their change of kind too
+        b, switched = switch_kinds(unsnapped[pick], points, normals, mirror=plane, seed=seed)
+        if switched:
+            b = snap_contacts(b, snap_tolerance, mirror=plane) if snap else b
+            s, far = judge(b, sample, seed)
+            if s + cost * strength * len(b) + FARTHEST_WEIGHT * far <= worth[pick]:
+                a, after = b, s
     info = {"mirror": None if plane is None else plane.to_dict(), "score": (before, after),
             "primitives": (len(assembly), len(a)), "completed": len(a) - len(options[0]), "source": sources[pick],
             "worth": dict(zip(sources, worth)), "options": dict(zip(sources, options))}
