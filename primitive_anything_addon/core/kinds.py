@@ -105,7 +105,8 @@ class Swaps:
     def __init__(self, a: Assembly, points, seed=0):
         self.a, self.points, self.seed = a, points, seed
         self.per = per_primitive(len(a))  # what the pattern of each primitive is drawn with
-        self.ev = evaluate(a, Layout.of(a.kinds, seed), points, all_samples=True)  # exact columns, every nn_dist
+        # all_samples: exact distance columns and every quadrature point's nearest input point
+        self.ev = evaluate(a, Layout.of(a.kinds, seed), points, all_samples=True)
         self.base = self.ev.score
 
     def score(self, b: Assembly, cols):
@@ -126,7 +127,8 @@ class Swaps:
         if len(rest):
             inside = np.concatenate([inside, contains(others, x + CONTACT_EPS * normal)], 1)
         fresh = ~inside.any(1)
-        outer = ~np.isin(ev.owner, cols) & ~(ev.cover[:, rest].any(1) | contains(new, ev.x + CONTACT_EPS * ev.normal).any(1))
+        covered = ev.cover[:, rest].any(1) | contains(new, ev.x + CONTACT_EPS * ev.normal).any(1)
+        outer = ~np.isin(ev.owner, cols) & ~covered
         w = np.concatenate([ev.weight[outer], weight[fresh]])
         d = np.concatenate([ev.nn_dist[outer], nearest(x[fresh], self.points, exact=False)[1]])
         return forward + (float((w * d).sum() / w.sum()) if w.sum() > 0 else 0.0)
