@@ -52,7 +52,8 @@ def setting_properties(options):
                         "and keep the answer that fits the surface best"),
         "refine": BoolProperty(
             name="Refine", default=True, options=options,
-            description="Fit each primitive's transform to the surface after the model has placed it"),
+            description="Fit each primitive's transform to the surface after the model has placed it "
+                        "(and its kind, where another kind fits clearly better)"),
         "refine_strength": FloatProperty(
             name="Strength", default=1.0, min=0.0, max=1.0, subtype="FACTOR", options=options,
             description="How far refinement may move the primitives from the model's guess"),
