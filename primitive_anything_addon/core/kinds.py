@@ -70,7 +70,7 @@ def switch_kinds(a: Assembly, points, normals=None, *, mirror=None, seed=0):
     normals = None if normals is None else _unit(np.asarray(normals, dtype=np.float64)[pick])
     screen = points[:SCREEN_POINTS]  # i.i.d. samples (or a random subset): the first ones will do
     partner = mirror_partners(a, mirror) if mirror is not None else np.full(len(a), -1)
-    current, judge, switched = score(a, points, seed), Swaps(a, screen, seed), 0
+    current, judge, switched = None, Swaps(a, screen, seed), 0  # current: the full score, when first needed
     for i in range(len(a)):
         j = int(partner[i])
         if 0 <= j < i:
@@ -87,6 +87,7 @@ def switch_kinds(a: Assembly, points, normals=None, *, mirror=None, seed=0):
                 best = (trial, b)
         if best is None or (mirror is not None and not _still_paired(best[1], mirror, i, j)):
             continue
+        current = score(a, points, seed) if current is None else current
         full = score(best[1], points, seed)
         if full < current * GAIN:
             a, current, switched = best[1], full, switched + len(cols)
