@@ -6,7 +6,7 @@ import numpy as np
 
 from primitive_anything_addon.core.fit import score
 from primitive_anything_addon.core.kinds import Swaps, switch_kinds, trials
-from primitive_anything_addon.core.primitives import CUBOID, CYLINDER, ELLIPSOID, Assembly
+from primitive_anything_addon.core.primitives import CUBOID, CYLINDER, ELLIPSOID, Assembly, matrix_to_euler
 from primitive_anything_addon.core.sampling import sample_union_surface
 from primitive_anything_addon.core.symmetry import Mirror, mirror_partners
 
@@ -103,8 +103,7 @@ def test_swapped_scores_equal_a_full_evaluation():
         for i in range(len(a)):
             for kind, R, s in trials(a, i)[:3]:
                 b = a.copy()
-                b.kinds[i], b.scale[i] = kind, s
-                b.rotation[i] = a.rotation[i] if kind != CYLINDER else b.rotation[i]
+                b.kinds[i], b.rotation[i], b.scale[i] = kind, matrix_to_euler(R), s
                 assert np.isclose(judge.score(b, [i]), score(b, p), rtol=1e-9)
         both = a.copy()
         both.kinds[[0, 1]] = ELLIPSOID

@@ -51,9 +51,9 @@ def trials(a: Assembly, i):
                     out.append((k, R @ P, (P.T @ s) * [f, f, 1.0]))
         elif k0 == CYLINDER and k == CUBOID:
             out += [(k, R, s * [f, f, 1.0]) for f in (1.0, SHRINK_TO_AREA)]
-        elif k == ELLIPSOID:  # an ellipsoid inside the old shape, or grown to its volume
+        elif k == ELLIPSOID:  # the ellipsoid inscribed in the old shape, or grown a little past it
             out += [(k, R, s * f) for f in (1.0, 1.1)]
-        else:  # from an ellipsoid: the box or cylinder around it, or shrunk towards it
+        else:  # from an ellipsoid: the box or cylinder around it, or shrunk towards its volume
             out += [(k, R, s * f) for f in (1.0, 0.85)]
     return out
 
