@@ -129,7 +129,8 @@ def run_one(path, args, many):
         return False, f"{path}: error: {exc}"
     except Exception as exc:  # a bug: still one line, and the other files of a batch go on
         return False, f"{path}: error: internal error ({type(exc).__name__}: {exc})"
-    return True, f"{path}: {len(assembly)} primitives in {time.perf_counter() - t0:.2f} s -> {json_path}"
+    noun = "primitive" if len(assembly) == 1 else "primitives"
+    return True, f"{path}: {len(assembly)} {noun} in {time.perf_counter() - t0:.2f} s -> {json_path}"
 
 
 def expand_inputs(inputs):

@@ -141,7 +141,8 @@ class OBJECT_OT_primitive_anything_abstract(bpy.types.Operator):
         note = f" ({'; '.join(notes)})" if notes else ""
         seconds = time.perf_counter() - start
         took = f"{seconds:.1f}" if seconds >= 1 else f"{seconds:.2f}"
-        self.report({"INFO"}, f"Made {count} primitives from {what} in {took} s{note}")
+        noun = "primitive" if count == 1 else "primitives"
+        self.report({"INFO"}, f"Made {count} {noun} from {what} in {took} s{note}")
         return {"FINISHED"}
 
 
