@@ -52,7 +52,9 @@ def load_mesh(path):
     try:
         mesh = trimesh.load(path, force="mesh", process=False)
     except Exception as exc:  # trimesh raises many types for unreadable files
-        raise CliError(f"cannot read mesh ({type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else 'unknown error'})") from None
+        kind = os.path.splitext(path)[1].lstrip(".").upper() or "mesh"
+        detail = str(exc).splitlines()[0] if str(exc) else "unknown error"
+        raise CliError(f"not a readable {kind} file ({type(exc).__name__}: {detail})") from None
     if not hasattr(mesh, "faces") or len(getattr(mesh, "faces", [])) == 0:
         raise CliError("the file holds no triangles")
     return np.asarray(mesh.vertices, dtype=np.float64), np.asarray(mesh.faces, dtype=np.int64)

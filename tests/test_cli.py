@@ -88,6 +88,14 @@ def test_folder_in_parallel_with_errors_reported(meshes, tiny_weights, tmp_path)
     assert "Traceback" not in r.stderr
 
 
+def test_an_unreadable_file_names_its_format(tiny_weights, tmp_path):
+    broken = tmp_path / "broken.off"
+    broken.write_text("OFF\n3 1 0\n0 0 0\n1 0 0\n")  # the header promises more than the file holds
+    r = run_cli([str(broken), "-o", str(tmp_path / "x.json")], tiny_weights)
+    assert r.returncode != 0 and r.stderr.strip().splitlines() == [r.stderr.strip()]
+    assert "not a readable OFF file" in r.stderr, r.stderr
+
+
 @pytest.mark.parametrize("name, message", [("missing.ply", "not found"), ("garbage.obj", ""), ("empty.ply", ""),
                                             ("triangle.stl", "flat"), ("nan.ply", "")])
 def test_bad_input_one_line_error(meshes, tiny_weights, tmp_path, name, message):
