@@ -27,6 +27,7 @@ from contextlib import contextmanager
 import numpy as np
 
 from .core.assembly_io import UP_TO_Z, importer_up, up_to_z_matrix
+from .core.primitives import count_text
 
 EXTENSIONS = (".obj", ".ply", ".stl", ".off", ".glb", ".gltf")
 MAX_FILE_BYTES = 2 * 1024**3
@@ -131,8 +132,7 @@ def run_one(path, args, many):
         return False, f"{path}: error: {exc}"
     except Exception as exc:  # a bug: still one line, and the other files of a batch go on
         return False, f"{path}: error: internal error ({type(exc).__name__}: {exc})"
-    noun = "primitive" if len(assembly) == 1 else "primitives"
-    return True, f"{path}: {len(assembly)} {noun} in {time.perf_counter() - t0:.2f} s -> {json_path}"
+    return True, f"{path}: {count_text(len(assembly))} in {time.perf_counter() - t0:.2f} s -> {json_path}"
 
 
 def expand_inputs(inputs):

@@ -141,8 +141,9 @@ class OBJECT_OT_primitive_anything_abstract(bpy.types.Operator):
         note = f" ({'; '.join(notes)})" if notes else ""
         seconds = time.perf_counter() - start
         took = f"{seconds:.1f}" if seconds >= 1 else f"{seconds:.2f}"
-        noun = "primitive" if count == 1 else "primitives"
-        self.report({"INFO"}, f"Made {count} {noun} from {what} in {took} s{note}")
+        from ..core.primitives import count_text
+
+        self.report({"INFO"}, f"Made {count_text(count)} from {what} in {took} s{note}")
         return {"FINISHED"}
 
 

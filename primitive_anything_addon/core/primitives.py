@@ -205,3 +205,8 @@ def kind_index(name):
         return KIND_INDEX[name]
     except KeyError:
         raise ValueError(f"unknown primitive kind {name!r}; expected one of {', '.join(KINDS)}") from None
+
+
+def count_text(n):
+    """'1 primitive', '5 primitives': for the messages users read."""
+    return f"{n} primitive" if n == 1 else f"{n} primitives"
