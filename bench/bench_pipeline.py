@@ -11,7 +11,8 @@ Methods, each scored in the model frame with metrics.score (DESIGN_NOTES section
     box        one oriented bounding box of the reference points (the floor)
 
 Synthetic objects come from ``training.corpus.make_sample`` with seeds >= 10_500_000
-(never used for training); their true primitives are known, so RI / VOI / SC are
+(never used for training; ``--first-seed 10700000`` gives the tuning objects, on which
+weights and settings are chosen); their true primitives are known, so RI / VOI / SC are
 reported too.  Meshes given with --meshes are read in place, never copied.
 
 Writes <out>/README.md (tables + one picture per mesh: input, model, refined) and
@@ -36,6 +37,7 @@ from primitive_anything_addon.core.primitives import Assembly, decompose_matrix 
 from primitive_anything_addon.core.sampling import sample_union_surface  # noqa: E402
 
 TEST_SEED = 10_500_000  # held out from training (data.py) and apart from its validation seeds
+TUNING_SEED = 10_700_000  # held out too: weights and settings are chosen on these, not on the test seeds
 MESH_SUFFIXES = (".obj", ".glb", ".gltf", ".ply", ".stl", ".off")
 METHODS = ("model", "refined", "box")
 SHAPE_KEYS = ("chamfer", "emd", "hausdorff", "voxel_iou")
@@ -46,14 +48,14 @@ IMAGE_SIZE = 200
 
 
 # ----------------------------------------------------------------------------- inputs
-def synthetic_inputs(count):
+def synthetic_inputs(count, first_seed=TEST_SEED):
     """(name, vertices, faces, true assembly in the mesh's frame) for held-out corpus objects."""
     from training.corpus import make_sample
 
     from primitive_anything_addon.core.assembly_io import assembly_to_trimesh
     from primitive_anything_addon.core.tokenizer import decode
 
-    for seed in range(TEST_SEED, TEST_SEED + count):
+    for seed in range(first_seed, first_seed + count):
         s = make_sample(seed, n_points=256)
         truth = decode(s.tokens)
         mesh = assembly_to_trimesh(truth)
@@ -215,6 +217,9 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--meshes", help="folder of meshes (default: synthetic held-out corpus objects)")
     ap.add_argument("--count", type=int, default=12, help="synthetic objects")
+    ap.add_argument("--first-seed", type=int, default=TEST_SEED,
+                    help=f"first synthetic seed (default {TEST_SEED}, the test objects; choose weights and "
+                         f"settings on {TUNING_SEED}.., the tuning objects)")
     ap.add_argument("--weights", help="model folder (default: the bundled weights)")
     ap.add_argument("--out", default=os.path.join(ROOT, "reports", "benchmark"))
     ap.add_argument("--points", type=int, default=pipeline.Settings.n_points)
@@ -225,9 +230,9 @@ def main(argv=None):
     args = ap.parse_args(argv)
     settings = pipeline.Settings(n_points=args.points, seed=args.seed, detail=args.detail)
     os.makedirs(os.path.join(args.out, "images"), exist_ok=True)
-    inputs = list(mesh_inputs(args.meshes) if args.meshes else synthetic_inputs(args.count))
+    inputs = list(mesh_inputs(args.meshes) if args.meshes else synthetic_inputs(args.count, args.first_seed))
     source = f"meshes in `{args.meshes}`" if args.meshes else \
-        f"{args.count} synthetic objects (training.corpus.make_sample, seeds {TEST_SEED}..)"
+        f"{args.count} synthetic objects (training.corpus.make_sample, seeds {args.first_seed}..)"
     keys = SHAPE_KEYS if args.meshes else SHAPE_KEYS + SEG_KEYS
     if args.jobs > 1:
         os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # one core per process, fair timings

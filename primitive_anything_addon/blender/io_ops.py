@@ -12,6 +12,7 @@ import bpy
 from bpy.props import StringProperty
 from bpy_extras.io_utils import ExportHelper, ImportHelper
 
+from ..core.primitives import count_text
 from . import objects
 
 
@@ -72,7 +73,7 @@ class EXPORT_SCENE_OT_primitive_anything_json(bpy.types.Operator, ExportHelper):
         except (OSError, ValueError) as e:
             self.report({"ERROR"}, f"Could not write {self.filepath}: {e}")
             return {"CANCELLED"}
-        self.report({"INFO"}, f"Exported {len(prims)} primitives to {self.filepath}")
+        self.report({"INFO"}, f"Exported {count_text(len(prims))} to {self.filepath}")
         return {"FINISHED"}
 
 
@@ -113,7 +114,7 @@ class IMPORT_SCENE_OT_primitive_anything_json(bpy.types.Operator, ImportHelper):
             self.report({"ERROR"}, f"Could not build the primitives ({type(e).__name__}: {e})")
             return {"CANCELLED"}
         note = f" (turned from the file's {up.upper()}-up to Z-up)" if turned else ""
-        self.report({"INFO"}, f"Imported {len(assembly)} primitives from {self.filepath}{note}")
+        self.report({"INFO"}, f"Imported {count_text(len(assembly))} from {self.filepath}{note}")
         return {"FINISHED"}
 
 
