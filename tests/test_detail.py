@@ -39,3 +39,13 @@ def test_detail_decides_how_many_parts_refinement_keeps():
         counts[d] = len(out)
     assert counts[1.0] == len(truth)  # every tooth is worth its price
     assert counts[0.0] < len(truth) // 2  # a tooth is not: a few blocks cover the comb
+
+
+def test_the_stage_can_report_which_answer_it_kept():
+    truth = comb()
+    points, normals, _ = sample_union_surface(truth, 4096, 0)
+    details = {}
+    out = postprocess_stage(truth.copy(), points, normals, Settings(), {}, details)
+    assert details["source"] in details["options"]
+    assert details["primitives"][1] == len(out)
+    assert set(details["worth"]) == set(details["options"])

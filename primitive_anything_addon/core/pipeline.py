@@ -231,15 +231,20 @@ def best_attempt(model, points, normals, sub, settings):
     return best[1], best[2]
 
 
-def postprocess_stage(assembly, points, normals, settings, timings):
-    """Refinement, symmetry, completion and snapping as the settings say (timed under "refine")."""
+def postprocess_stage(assembly, points, normals, settings, timings, details=None):
+    """Refinement, symmetry, completion and snapping as the settings say (timed under "refine").
+
+    details : a dict to receive postprocess's info (the answers weighed and which was kept)
+    """
     from .postprocess import postprocess
 
     t = time.perf_counter()
     if settings.refine or settings.symmetry or settings.snap:
-        assembly, _ = postprocess(assembly, points, normals, refine=settings.refine and settings.refine_strength > 0,
-                                  symmetry=settings.symmetry, snap=settings.snap, complete=settings.complete,
-                                  strength=settings.refine_strength, max_primitives=settings.max_primitives,
-                                  seed=settings.seed, measure=False, cost=settings.primitive_cost())
+        assembly, info = postprocess(assembly, points, normals, refine=settings.refine and settings.refine_strength > 0,
+                                     symmetry=settings.symmetry, snap=settings.snap, complete=settings.complete,
+                                     strength=settings.refine_strength, max_primitives=settings.max_primitives,
+                                     seed=settings.seed, measure=False, cost=settings.primitive_cost())
+        if details is not None:
+            details.update(info)
     timings["refine"] = time.perf_counter() - t
     return assembly
