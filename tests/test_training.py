@@ -73,6 +73,27 @@ def test_resume_and_export(tmp_path):
     assert [s["start_step"] for s in segments] == [0, 4] and "--steps 6" in segments[1]["command"]
 
 
+def test_a_new_run_can_start_from_another_runs_weights(tmp_path):
+    first, second = str(tmp_path / "a"), str(tmp_path / "b")
+    train_main(["--out", first, "--steps", "3", "--val-every", "3"] + TINY)
+    # the model size comes from the checkpoint, whatever the flags say
+    train_main(["--out", second, "--steps", "2", "--val-every", "2", "--data-seed", "2",
+                "--init-from", os.path.join(first, "ckpt.pt")] + TINY[:1] + ["64"] + TINY[2:])
+    a = torch.load(os.path.join(first, "ckpt.pt"), weights_only=False)
+    b = torch.load(os.path.join(second, "ckpt.pt"), weights_only=False)
+    assert b["step"] == 2 and b["config"] == a["config"] and b["config"]["width"] == 32
+    moved = [not torch.equal(a["model"][k], b["model"][k]) for k in a["model"]]
+    assert any(moved)  # it trained from there ...
+    fresh = PrimitiveTransformer(ModelConfig(**a["config"])).state_dict()
+    near = sum(float((b["model"][k] - a["model"][k]).abs().sum()) for k in a["model"])
+    far = sum(float((b["model"][k] - fresh[k]).abs().sum()) for k in a["model"])
+    assert near < far  # ... not from a fresh initialization
+    assert b["training_info"]["init_from"]["step"] == 3 and b["training_info"]["data_seed"] == 2
+    train_main(["--out", second, "--steps", "3", "--val-every", "3", "--data-seed", "2"] + TINY)  # resumes
+    c = torch.load(os.path.join(second, "ckpt.pt"), weights_only=False)
+    assert c["step"] == 3 and c["training_info"]["init_from"]["step"] == 3
+
+
 def test_ddp_two_cpu_processes(tmp_path):
     out = str(tmp_path / "ddp")
     cmd = [sys.executable, "-m", "torch.distributed.run", "--nproc_per_node", "2", "--master_port", "29517",
@@ -81,3 +102,11 @@ def test_ddp_two_cpu_processes(tmp_path):
     assert proc.returncode == 0, proc.stderr[-2000:]
     ckpt = torch.load(os.path.join(out, "ckpt.pt"), weights_only=False)
     assert ckpt["step"] == 3 and ckpt["training_info"]["batch"] == 8
+    # A time budget stops both ranks at the same step (rank 0 alone stopping would hang the other)
+    # and the last weights are scored.
+    timed = cmd[:cmd.index("--out") + 1] + [str(tmp_path / "timed"), "--steps", "100000", "--minutes", "0.05",
+                                             "--val-every", "100000", "--backend", "gloo"] + TINY
+    proc = subprocess.run(timed, cwd=ROOT, capture_output=True, text=True, timeout=240)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    ckpt = torch.load(str(tmp_path / "timed" / "ckpt.pt"), weights_only=False)
+    assert ckpt["step"] >= 1 and ckpt["training_info"]["steps"] == ckpt["step"]

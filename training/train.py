@@ -44,6 +44,9 @@ def parse_args(argv=None):
     ap.add_argument("--ckpt-minutes", type=float, default=5)
     ap.add_argument("--threads", type=int, default=0, help="torch threads (0 = torch default)")
     ap.add_argument("--backend", default=None, help="DDP backend (default: nccl on GPU, gloo on CPU)")
+    ap.add_argument("--init-from", default=None,
+                    help="a new run (step 0, fresh optimizer and schedule) starting from this checkpoint's "
+                         "weights and model size; use another --data-seed so no sample is seen twice")
     for f in fields(ModelConfig):  # model size flags, e.g. --width 192 --depth 6
         ap.add_argument("--" + f.name.replace("_", "-"), type=type(f.default), default=f.default)
     return ap.parse_args(argv)
@@ -123,12 +126,19 @@ def main(argv=None):
     cfg = ModelConfig(**{f.name: getattr(args, f.name) for f in fields(ModelConfig)})
     step, data_base, info, elapsed_before = 0, 0, {}, 0.0
     ckpt = torch.load(ckpt_path, map_location="cpu", weights_only=False) if os.path.exists(ckpt_path) else None
+    start = None  # weights a new run starts from (--init-from); a resumed run ignores them
+    if args.init_from and not ckpt:
+        start = torch.load(args.init_from, map_location="cpu", weights_only=False)
+        cfg = ModelConfig(**start["config"])
+        info = {"init_from": {"checkpoint": args.init_from, "step": start["step"],
+                              "training_info": start.get("training_info", {})}}
     if ckpt:
         cfg = ModelConfig(**ckpt["config"])  # the run's model is fixed by its first segment
         step = ckpt["step"]
         data_base = ckpt["data_base"] + (step - ckpt["segment_start_step"]) * args.batch * world + RESUME_JUMP
         info = ckpt.get("training_info", {})
         elapsed_before = ckpt.get("elapsed_s", 0.0)
+    origin = {k: info[k] for k in ("init_from",) if k in info}  # kept through every resumed segment
     model = PrimitiveTransformer(cfg).to(device)
     decay = [p for n, p in model.named_parameters() if p.dim() >= 2 and "emb" not in n and n != "pos"]
     other = [p for n, p in model.named_parameters() if not (p.dim() >= 2 and "emb" not in n and n != "pos")]
@@ -136,6 +146,8 @@ def main(argv=None):
     if ckpt:
         model.load_state_dict(ckpt["model"])
         opt.load_state_dict(ckpt["opt"])
+    elif start:
+        model.load_state_dict(start["model"])
     ddp = torch.nn.parallel.DistributedDataParallel(model) if world > 1 else model
     loss_fn = PrimitiveLoss(chamfer_weight=args.chamfer_weight).to(device)
 
@@ -155,7 +167,9 @@ def main(argv=None):
         segments.append({"command": command, "start_step": step})
         with open(config_path, "w") as fh:
             json.dump({"model": cfg.to_dict(), "args": vars(args), "command": command, "segments": segments}, fh, indent=2)
-        print(f"model {model.num_params() / 1e6:.2f}M parameters, resuming at step {step}, data index {data_base}", flush=True)
+        origin_text = f" from {args.init_from} (its step {start['step']})" if start else ""
+        print(f"model {model.num_params() / 1e6:.2f}M parameters, {'resuming' if ckpt else 'starting'} at step {step}"
+              f"{origin_text}, data index {data_base}", flush=True)
 
     segment_start, t_start, t_ckpt = step, time.time(), time.time()
     seen, t_rate, loss_avg = 0, time.time(), None
@@ -164,8 +178,9 @@ def main(argv=None):
         if step >= args.steps:
             break
         pts, nrm, rows, lengths = (t.to(device, non_blocking=True) for t in (pts, nrm, rows, lengths))
+        elapsed = elapsed_before + _clock(t_start, world, device)
         for g in opt.param_groups:
-            g["lr"] = lr_at(step, args, elapsed_before + time.time() - t_start)
+            g["lr"] = lr_at(step, args, elapsed)
         loss, parts = loss_fn(ddp(pts, nrm, rows), rows, lengths)
         opt.zero_grad(set_to_none=True)
         loss.backward()
@@ -175,22 +190,24 @@ def main(argv=None):
         seen += len(lengths) * world
         value = float(loss.detach())
         loss_avg = value if loss_avg is None else 0.98 * loss_avg + 0.02 * value
+        out_of_time = bool(args.minutes) and elapsed > args.minutes * 60
         if rank != 0:
+            if out_of_time:
+                break
             continue
         rate = seen / max(1e-9, time.time() - t_rate)
         bar(step, f"loss {loss_avg:.3f} cd {parts['cd']:.4f} {rate:.1f} samples/s")
         record = None
         if step % 50 == 0:
             record = {"step": step, "loss": loss_avg, **parts, "lr": opt.param_groups[0]["lr"], "samples_per_s": rate, "elapsed_s": time.time() - t_start}
-        if step % args.val_every == 0 or step == args.steps:
+        if step % args.val_every == 0 or step == args.steps or out_of_time:  # the last weights get scores too
             v = validate(model, loss_fn, val, cfg.n_latents, device)
             record = {**(record or {"step": step}), **{"val_" + k: x for k, x in v.items()}}
-            info = {"steps": step, "data_seed": args.data_seed, "batch": args.batch * world, "samples_per_s": rate, "validation": v}
+            info = {**origin, "steps": step, "data_seed": args.data_seed, "batch": args.batch * world, "samples_per_s": rate, "validation": v}
             print(f"\nstep {step} val " + " ".join(f"{k} {x:.4f}" for k, x in v.items()), flush=True)
         if record:
             with open(log_path, "a") as fh:
                 fh.write(json.dumps(record) + "\n")
-        out_of_time = args.minutes and elapsed_before + time.time() - t_start > args.minutes * 60
         if time.time() - t_ckpt > args.ckpt_minutes * 60 or step == args.steps or out_of_time:
             save(ckpt_path, model, opt, step, args, data_base, segment_start, info, elapsed_before + time.time() - t_start)
             t_ckpt = time.time()
@@ -200,6 +217,17 @@ def main(argv=None):
     if world > 1:
         dist.barrier()
         dist.destroy_process_group()
+
+
+def _clock(t_start, world, device):
+    """Seconds since t_start as rank 0 counts them: under DDP every rank then takes the same
+    learning rate and stops at the same step (a rank leaving alone would hang the others)."""
+    seconds = time.time() - t_start
+    if world > 1:
+        t = torch.tensor([seconds], dtype=torch.float64, device=device)
+        dist.broadcast(t, 0)
+        seconds = float(t)
+    return seconds
 
 
 def _progress(total, start, rank):

@@ -135,7 +135,8 @@ class OBJECT_OT_primitive_anything_abstract(bpy.types.Operator):
             return {"CANCELLED"}
         count = sum(len(c.objects) for c in made)
         what = f"'{sources[0].name}'" if len(sources) == 1 else f"{len(sources)} objects"
-        notes = [f"skipped {len(skipped)} other selected objects"] if skipped else []
+        others = "1 other selected object" if len(skipped) == 1 else f"{len(skipped)} other selected objects"
+        notes = [f"skipped {others}"] if skipped else []
         if self.parent_to_source and not all(objects.can_parent(s) for s in sources):
             notes.append("curves are not parented, Blender would move the primitives along the path")
         note = f" ({'; '.join(notes)})" if notes else ""

@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# One GPU slot: a new run that starts from the main run's weights, trains for MINUTES on the
+# GPU with many loader processes, and writes the exported weights and the logs to $OUT.
+#
+#   device run, from this checkout (the checkpoint is gitignored, so it is carried):
+#     command: bash scripts/gpu_slot.sh    carry: ["runs/main/ckpt.pt"]    timeout_s: 600
+#   then here: .venv/bin/python bench/bench_pipeline.py --weights <files_at>/weights --first-seed 10700000 ...
+#
+#   smoke test on the CPU first (a few steps):
+#     OUT=/tmp/gpu_smoke MINUTES=0.3 WORKERS=1 BATCH=8 PYTHON=.venv/bin/python bash scripts/gpu_slot.sh
+#
+# Why a new run and not a resume: the main run's cosine schedule is spent (its rate is at the
+# floor), and a slot is worth many CPU hours, so it gets its own warm-up and cosine.  Data seed 2
+# is a sample stream the main run (seed 1) never read.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+: "${OUT:?set OUT to the folder the results go to}"
+PYTHON=${PYTHON:-python}
+MINUTES=${MINUTES:-8}                              # training time; export and copying follow
+WORKERS=${WORKERS:-$(( $(nproc) > 3 ? $(nproc) - 2 : 1 ))}  # corpus generation is the CPU side's work
+BATCH=${BATCH:-128}
+INIT=${INIT:-runs/main/ckpt.pt}
+export PYTHONUNBUFFERED=1
+
+[ -f "$INIT" ] || { echo "no checkpoint at $INIT (carry it)"; exit 2; }
+mkdir -p "$OUT/run"
+"$PYTHON" -c "import torch; print('torch', torch.__version__, 'cuda', torch.cuda.is_available())"
+"$PYTHON" -m training.train --out "$OUT/run" --init-from "$INIT" --minutes "$MINUTES" --steps 1000000 \
+    --batch "$BATCH" --lr 3e-4 --warmup 300 --workers "$WORKERS" --data-seed 2 --val-every 500 \
+    --ckpt-minutes 2 2>&1 | tr '\r' '\n' | grep -v '^ *[0-9]*%|' | tee "$OUT/train.log"
+"$PYTHON" -m training.export "$OUT/run/ckpt.pt" --out "$OUT/weights"
+cp "$OUT/run/log.jsonl" "$OUT/run/config.json" "$OUT/"
+rm -f "$OUT/run/ckpt.pt" "$OUT/run/"*.tmp  # 45 MB: over what comes back; the exported weights do
+ls -la "$OUT" "$OUT/weights"
