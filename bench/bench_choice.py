@@ -25,7 +25,7 @@ import numpy as np
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
 sys.path.insert(0, ROOT)
 
-from bench.bench_pipeline import TUNING_SEED, synthetic_inputs  # noqa: E402
+from bench.bench_pipeline import TUNING_SEED, run_methods, synthetic_inputs  # noqa: E402
 from primitive_anything_addon.core import metrics, normalize, pipeline  # noqa: E402
 from primitive_anything_addon.core.sampling import sample_union_surface  # noqa: E402
 
@@ -42,10 +42,9 @@ def answers(item, args):
     v, f, M = pipeline.prepare_mesh(v, f)
     ref, _ = metrics.visible_surface_points(normalize.apply(M, v), f, metrics.N_SAMPLES, seed=args.seed)
     tp, _, tl = sample_union_surface(truth.transformed(M), metrics.N_SAMPLES, args.seed)
-    fast = pipeline.Settings(**{**vars(settings), "refine": False, "symmetry": False, "snap": False})
-    res = pipeline.abstract_mesh(v, f, fast, model)
     info = {}
-    kept = pipeline.postprocess_stage(res.normalized.copy(), res.points, res.normals, settings, {}, info)
+    _, methods = run_methods(v, f, settings, model, ref, details=info)
+    kept = methods["refined"][0]
     # The kept answer may differ from its option: completion's additions get their change of kind.
     options = {**info["options"], "kept": kept}
     rows = {}
@@ -64,9 +63,10 @@ def _answers_star(work):
 
 
 def summary(results):
-    line = lambda label, rs, extra="": print(  # noqa: E731
-        f"{label:22s} " + " ".join(f"{k[:9]} {np.mean([r[k] for r in rs]):.4f}" for k in KEYS)
-        + f" primitives {np.mean([r['primitives'] for r in rs]):5.1f}{extra}")
+    def line(label, rs):
+        print(f"{label:22s} " + " ".join(f"{k[:9]} {np.mean([r[k] for r in rs]):.4f}" for k in KEYS)
+              + f" primitives {np.mean([r['primitives'] for r in rs]):5.1f}")
+
     kept = collections.Counter(source for _, source, _ in results)
     print(f"\n{len(results)} objects; answers kept: " + ", ".join(f"{s} {n}" for s, n in kept.most_common()))
     for source in ("decoded", "completed", "scratch", "boards"):

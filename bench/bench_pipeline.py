@@ -88,15 +88,16 @@ def oriented_box(points):
     return Assembly([0], [t], [r], [s])
 
 
-def run_methods(vertices, faces, settings, model, points_ref):
-    """-> (matrix to the model frame, input samples, {method: (assembly, seconds)})."""
+def run_methods(vertices, faces, settings, model, points_ref, details=None):
+    """-> (the model-only pipeline.Result, {method: (assembly, seconds)}); ``details`` receives
+    post-processing's info (postprocess_stage)."""
     fast = pipeline.Settings(**{**vars(settings), "refine": False, "symmetry": False, "snap": False})
     t = time.perf_counter()
     res = pipeline.abstract_mesh(vertices, faces, fast, model)
     t_model = time.perf_counter() - t
     timings = {}
     t = time.perf_counter()
-    refined = pipeline.postprocess_stage(res.normalized.copy(), res.points, res.normals, settings, timings)
+    refined = pipeline.postprocess_stage(res.normalized.copy(), res.points, res.normals, settings, timings, details)
     t_post = time.perf_counter() - t
     t = time.perf_counter()
     box = oriented_box(points_ref)

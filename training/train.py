@@ -138,7 +138,7 @@ def main(argv=None):
         data_base = ckpt["data_base"] + (step - ckpt["segment_start_step"]) * args.batch * world + RESUME_JUMP
         info = ckpt.get("training_info", {})
         elapsed_before = ckpt.get("elapsed_s", 0.0)
-    origin = {k: info[k] for k in ("init_from",) if k in info}  # kept through every resumed segment
+    origin = {"init_from": info["init_from"]} if "init_from" in info else {}  # kept through every resumed segment
     model = PrimitiveTransformer(cfg).to(device)
     decay = [p for n, p in model.named_parameters() if p.dim() >= 2 and "emb" not in n and n != "pos"]
     other = [p for n, p in model.named_parameters() if not (p.dim() >= 2 and "emb" not in n and n != "pos")]
