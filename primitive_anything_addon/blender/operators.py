@@ -8,6 +8,7 @@ import time
 
 import bpy
 
+from ..core.primitives import count_text
 from . import objects, props
 from .mesh_input import GeometryError, has_geometry_type
 
@@ -135,15 +136,12 @@ class OBJECT_OT_primitive_anything_abstract(bpy.types.Operator):
             return {"CANCELLED"}
         count = sum(len(c.objects) for c in made)
         what = f"'{sources[0].name}'" if len(sources) == 1 else f"{len(sources)} objects"
-        others = "1 other selected object" if len(skipped) == 1 else f"{len(skipped)} other selected objects"
-        notes = [f"skipped {others}"] if skipped else []
+        notes = [f"skipped {count_text(len(skipped), 'other selected object')}"] if skipped else []
         if self.parent_to_source and not all(objects.can_parent(s) for s in sources):
             notes.append("curves are not parented, Blender would move the primitives along the path")
         note = f" ({'; '.join(notes)})" if notes else ""
         seconds = time.perf_counter() - start
         took = f"{seconds:.1f}" if seconds >= 1 else f"{seconds:.2f}"
-        from ..core.primitives import count_text
-
         self.report({"INFO"}, f"Made {count_text(count)} from {what} in {took} s{note}")
         return {"FINISHED"}
 

@@ -207,6 +207,6 @@ def kind_index(name):
         raise ValueError(f"unknown primitive kind {name!r}; expected one of {', '.join(KINDS)}") from None
 
 
-def count_text(n):
-    """'1 primitive', '5 primitives': for the messages users read."""
-    return f"{n} primitive" if n == 1 else f"{n} primitives"
+def count_text(n, noun="primitive"):
+    """'1 primitive', '5 primitives' (or another noun): for the messages users read."""
+    return f"{n} {noun}" if n == 1 else f"{n} {noun}s"
