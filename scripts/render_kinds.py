@@ -34,7 +34,8 @@ def main():
         panels = [render_points(ref, rn, size=SIZE)]
         for switch in (False, True):
             pp.SWITCH = switch
-            a = pipeline.abstract_mesh(v, f, pipeline.Settings(), model).normalized
+            # Detail 0.5: the default when the README's caption was written
+            a = pipeline.abstract_mesh(v, f, pipeline.Settings(detail=0.5), model).normalized
             panels.append(render_assembly(a, size=SIZE))
             print(name, "with" if switch else "without", f"{len(a)} primitives, kinds {list(a.kinds)}")
         rows.append(side_by_side(panels))

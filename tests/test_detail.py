@@ -17,8 +17,10 @@ def comb(teeth=6):
 
 
 def test_the_middle_is_the_refinement_price_and_detail_lowers_it():
-    assert Settings().detail == 0.5
-    assert Settings().primitive_cost() == pytest.approx(PRIMITIVE_COST)
+    assert Settings(detail=0.5).primitive_cost() == pytest.approx(PRIMITIVE_COST)
+    # The default sits above the middle: every score was better there on the tuning objects (README, Results)
+    assert Settings().detail == 0.75
+    assert Settings().primitive_cost() == pytest.approx(PRIMITIVE_COST / np.sqrt(10))
     costs = [Settings(detail=d).primitive_cost() for d in (0.0, 0.25, 0.5, 0.75, 1.0)]
     assert all(a > b for a, b in zip(costs, costs[1:]))
     assert costs[0] == pytest.approx(10 * PRIMITIVE_COST) and costs[-1] == pytest.approx(PRIMITIVE_COST / 10)

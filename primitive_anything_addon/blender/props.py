@@ -58,7 +58,7 @@ def setting_properties(options):
             name="Strength", default=1.0, min=0.0, max=1.0, subtype="FACTOR", options=options,
             description="How far refinement may move the primitives from the model's guess"),
         "detail": FloatProperty(
-            name="Detail", default=0.5, min=0.0, max=1.0, subtype="FACTOR", options=options,
+            name="Detail", default=0.75, min=0.0, max=1.0, subtype="FACTOR", options=options,
             description="Fewer, bigger blocks (0) or more, smaller parts (1): what a primitive must "
                         "add to the fit for refinement to keep it"),
         "symmetry": BoolProperty(

@@ -65,7 +65,7 @@ class Settings:
     attempts: int = 4
     refine: bool = True
     refine_strength: float = 1.0
-    detail: float = 0.5
+    detail: float = 0.75
     symmetry: bool = True
     snap: bool = True
     complete: bool = True
