@@ -1,4 +1,4 @@
-"""Everything after decoding, in the order that works: refine, symmetrize, complete, snap.
+"""Everything after decoding, in the order that works: refine, symmetrize, complete, fuse, snap.
 
     from primitive_anything_addon.core.postprocess import postprocess
     assembly, info = postprocess(decoded, points, normals)      # model frame
@@ -20,7 +20,10 @@
    box over a table's top and legs), and the points often say more than the decoder; and a
    third from a box per flat panel the samples show (``BOARDS``, boards.py: completion alone
    covers a hollow bookshelf with one box, its shelves hidden inside);
-6. ``snap_contacts`` closes the small gaps quantization leaves, mirror pairs kept exact.
+6. ``fuse`` (fuse.py) makes one primitive of two pieces of one part in every answer
+   (completion's stub under a chair's back post, a rear leg and its post on either side of
+   the seat), mirror pairs with their images, where that pays for itself;
+7. ``snap_contacts`` closes the small gaps quantization leaves, mirror pairs kept exact.
    With completion the answers are all snapped, the one with the least
    score + ``cost`` * count + ``FARTHEST_WEIGHT`` * largest gap kept (each primitive must
    pay for itself).
@@ -34,6 +37,7 @@ from .canonical import canonicalize
 from .complete import MAX_PRIMITIVES
 from .complete import complete as complete_assembly
 from .fit import score, score_and_gap
+from .fuse import fuse
 from .kinds import switch_kinds
 from .primitives import Assembly
 from .refine import MAX_POINTS, PRIMITIVE_COST
@@ -47,6 +51,7 @@ FARTHEST_WEIGHT = 0.15  # choosing between answers, the largest gap counts this 
 SCRATCH = True  # let an abstraction built from the points alone compete (with completion)
 BOARDS = True  # ... and one seeded with a box per flat panel (boards.py; with completion)
 SWITCH = True  # let refined primitives change kind (kinds.py), before completion and after the choice
+FUSE = True  # fuse two pieces of one part in every answer (fuse.py), before snapping
 
 
 def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmetry=True, snap=True,
@@ -102,14 +107,15 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
                                  max_primitives=max_primitives, cost=cost)
             if len(panels):
                 options.append(panels), sources.append("boards")
+    if FUSE and refine and len(points) and strength > 0:
+        few, few_normals = _subsample(points, normals, seed)
+        options = [fuse(o, few, few_normals, mirror=plane, cost=cost * strength, seed=seed)[0] for o in options]
     unsnapped = list(options)
     if snap:
         options = [snap_contacts(o, snap_tolerance, mirror=plane) if len(o) else o for o in options]
     needed = measure or len(options) > 1
     judge = score_and_gap if len(options) > 1 else lambda o, p, s: (score(o, p, s), 0.0)
-    sample = points
-    if len(options) > 1 and len(points) > MAX_POINTS:  # choosing needs shape, not density
-        sample = points[np.random.default_rng(seed).choice(len(points), MAX_POINTS, replace=False)]
+    sample = _subsample(points, None, seed)[0] if len(options) > 1 else points  # choosing needs shape, not density
     measured = [judge(o, sample, seed) if needed and len(o) and len(points) else (nan, nan) for o in options]
     scores = [m[0] for m in measured]
     worth = [s + cost * strength * len(o) + FARTHEST_WEIGHT * far for (s, far), o in zip(measured, options)]
@@ -128,6 +134,14 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
             "primitives": (len(assembly), len(a)), "completed": len(a) - len(options[0]), "source": sources[pick],
             "worth": dict(zip(sources, worth)), "options": dict(zip(sources, options))}
     return a, info
+
+
+def _subsample(points, normals, seed):
+    """At most MAX_POINTS of the samples (and their normals), drawn with ``seed``."""
+    if len(points) <= MAX_POINTS:
+        return points, normals
+    pick = np.random.default_rng(seed).choice(len(points), MAX_POINTS, replace=False)
+    return points[pick], None if normals is None else np.asarray(normals)[pick]
 
 
 def from_boards(points, normals, plane=None, *, strength=1.0, seed=0, prune=True, merge=True,

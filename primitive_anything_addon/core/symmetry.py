@@ -257,7 +257,7 @@ def _pair_average(mine: Assembly, image: Assembly) -> Assembly:
                     0.5 * (mine.scale + theirs.scale))
 
 
-def _onto_plane(a: Assembly, plane: Mirror):
+def onto_plane(a: Assembly, plane: Mirror):
     """Centre each primitive on the plane and turn its most aligned axis onto the normal,
     so that its reflection is itself.  -> (assembly, turn angle per primitive)"""
     n = plane.normal
@@ -308,7 +308,7 @@ def symmetrize(assembly: Assembly, plane: Mirror, max_cost=PAIR_COST) -> Assembl
             continue
         j = partner[i]
         if j < 0:
-            centred, turn = _onto_plane(a.subset([i]), plane)
+            centred, turn = onto_plane(a.subset([i]), plane)
             dist = abs(float(a.translation[i] @ plane.normal - plane.offset))
             straddles = dist < 0.5 * float(support(a.subset([i]), plane.normal)[0])
             if straddles and turn[0] <= SELF_TURN:
@@ -319,7 +319,7 @@ def symmetrize(assembly: Assembly, plane: Mirror, max_cost=PAIR_COST) -> Assembl
             done[i] = True
             continue
         if j == i:
-            parts.append(_onto_plane(a.subset([i]), plane)[0])
+            parts.append(onto_plane(a.subset([i]), plane)[0])
             done[i] = True
             continue
         avg = _pair_average(a.subset([i]), mirrored.subset([j]))
@@ -362,7 +362,7 @@ def enforce(assembly: Assembly, plane: Mirror, partner) -> Assembly:
         if j < 0 or j < i:
             continue
         if j == i:
-            one = _onto_plane(a.subset([i]), plane)[0]
+            one = onto_plane(a.subset([i]), plane)[0]
             a.translation[i], a.rotation[i], a.scale[i] = one.translation[0], one.rotation[0], one.scale[0]
             continue
         avg = _pair_average(a.subset([i]), mirrored.subset([j]))
