@@ -3,6 +3,7 @@
     .venv/bin/python bench/bench_pipeline.py                          # 12 corpus objects
     .venv/bin/python bench/bench_pipeline.py --meshes ../shared/meshes
     .venv/bin/python bench/bench_pipeline.py --count 4 --weights /tmp/w --out /tmp/report
+    .venv/bin/python bench/bench_pipeline.py --count 200 --images 24 --out reports/benchmark_synthetic
 
 Methods, each scored in the model frame with metrics.score (DESIGN_NOTES section 2):
 
@@ -151,7 +152,7 @@ def averages(rows, keys, methods):
     return "\n".join(lines)
 
 
-def write_report(out, rows, source, settings, keys, device):
+def write_report(out, rows, source, settings, keys, device, pictured):
     body = [
         "# Pipeline benchmark",
         "",
@@ -162,7 +163,7 @@ def write_report(out, rows, source, settings, keys, device):
         "points of the input mesh: CD (Chamfer, both directions summed), EMD (1,000 points), HD (Hausdorff),",
         "IoU (surface voxels, 32^3); lower is better except IoU, RI, SC. With 10k samples a perfect answer",
         "scores CD ~ 0.02 (sampling floor). Time: model = sampling + decoding; refined = model + post-processing",
-        "(refinement, symmetry, coverage completion, snapping); box = fitting the box. Count within 30%: share of",
+        "(refinement, symmetry, coverage completion, fusion, snapping); box = fitting the box. Count within 30%: share of",
         "objects whose primitive count is within 30% of the true count.",
         "",
         "## Averages",
@@ -173,16 +174,17 @@ def write_report(out, rows, source, settings, keys, device):
         "",
         table(rows, keys, METHODS),
         "",
-        "## Pictures (input: visible-surface samples | model | refined)",
-        "",
     ]
-    body += [f"**{name}**\n\n![{name}](images/{name}.png)\n" for name, _ in rows]
+    if pictured:
+        body += ["## Pictures (input: visible-surface samples | model | refined)", "",
+                 f"The first {pictured} of {len(rows)} inputs." if pictured < len(rows) else "", ""]
+        body += [f"**{name}**\n\n![{name}](images/{name}.png)\n" for name, _ in rows[:pictured]]
     with open(os.path.join(out, "README.md"), "w", encoding="utf-8") as fh:
         fh.write("\n".join(body))
 
 
 # ----------------------------------------------------------------------------- main
-def evaluate(item, args):
+def evaluate(item, args, draw=True):
     """Score every method on one input; returns (name, {method: scores})."""
     from primitive_anything_addon.core.engine import load_model
 
@@ -204,7 +206,7 @@ def evaluate(item, args):
             by_method[m]["true_primitives"] = len(truth)
     print(name, " ".join(f"{m}: CD {r['chamfer']:.4f} IoU {r['voxel_iou']:.3f} n={r['primitives']} "
                          f"{r['seconds']:.1f}s" for m, r in by_method.items()), flush=True)
-    if not args.no_images:
+    if draw:
         picture(os.path.join(args.out, "images", f"{name}.png"), ref, ref_normals,
                 [results["model"][0], results["refined"][0]])
     return name, by_method
@@ -226,7 +228,8 @@ def main(argv=None):
     ap.add_argument("--points", type=int, default=pipeline.Settings.n_points)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--detail", type=float, default=pipeline.Settings.detail, help="refinement's Detail setting")
-    ap.add_argument("--no-images", action="store_true")
+    ap.add_argument("--images", type=int, help="pictures of the first N inputs only (default: all)")
+    ap.add_argument("--no-images", action="store_true", help="no pictures (as --images 0)")
     ap.add_argument("--jobs", type=int, default=1, help="inputs scored in parallel processes (times are per process)")
     args = ap.parse_args(argv)
     settings = pipeline.Settings(n_points=args.points, seed=args.seed, detail=args.detail)
@@ -237,7 +240,8 @@ def main(argv=None):
     keys = SHAPE_KEYS if args.meshes else SHAPE_KEYS + SEG_KEYS
     if args.jobs > 1:
         os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # one core per process, fair timings
-    work = [(item, args) for item in inputs]
+    pictured = 0 if args.no_images else len(inputs) if args.images is None else min(args.images, len(inputs))
+    work = [(item, args, k < pictured) for k, item in enumerate(inputs)]
     if args.jobs > 1:
         from concurrent.futures import ProcessPoolExecutor
 
@@ -246,7 +250,7 @@ def main(argv=None):
     else:
         rows = [evaluate(*w) for w in work]
     device = f"{os.cpu_count()} CPU cores, NumPy inference, {args.jobs} process(es)"
-    write_report(args.out, rows, source, settings, keys, device)
+    write_report(args.out, rows, source, settings, keys, device, pictured)
     with open(os.path.join(args.out, "results.json"), "w", encoding="utf-8") as fh:
         json.dump({name: r for name, r in rows}, fh, indent=1)
     print()
