@@ -114,11 +114,8 @@ def bounding(a: Assembly, host, other):
     k = int(np.argmax((up - lo) - (up_h - lo_h)))
     lo_k, up_k = lo_h.copy(), up_h.copy()
     lo_k[k], up_k[k] = lo[k], up[k]
-    out = []
-    for l, u in ((lo, up), (lo_k, up_k)):
-        if not out or not np.allclose(l, lo) or not np.allclose(u, up):
-            out.append(Assembly([a.kinds[host]], [axes.T @ ((l + u) / 2)], [a.rotation[host]], [(u - l) / 2]))
-    return out
+    bounds = [(lo, up)] if np.allclose(lo_k, lo) and np.allclose(up_k, up) else [(lo, up), (lo_k, up_k)]
+    return [Assembly([a.kinds[host]], [axes.T @ ((l + u) / 2)], [a.rotation[host]], [(u - l) / 2]) for l, u in bounds]
 
 
 def outside_volume(one: Assembly, a: Assembly, rng, samples=SAMPLES):
