@@ -18,10 +18,10 @@ from __future__ import annotations
 import numpy as np
 
 from .canonical import canonicalize
-from .distance import contains, support, volumes
+from .distance import contains, volumes
 from .fit import Layout, evaluate
 from .primitives import Assembly, inside_canonical
-from .refine import POLISH_ITERATIONS, optimize
+from .refine import POLISH_ITERATIONS, frame_extents, optimize, spanning
 from .symmetry import mirror_partners, onto_plane, reflect
 
 WASTE = 0.15  # fused volume outside the union, at most this share of the two parts' volume
@@ -106,16 +106,13 @@ def bounding(a: Assembly, host, other):
     """Primitives of ``host``'s kind and frame replacing both (one-primitive Assemblies):
     the one bounding both, and ``host`` only stretched along the axis that bounding stretches
     most (a post grown down over the stub under it keeps its own section)."""
-    axes = a.rotations()[host].T  # rows: the host's local axes in world coordinates
-    ch, co = axes @ a.translation[host], axes @ a.translation[other]
-    ho = support(a.subset([other] * 3), axes)
-    lo_h, up_h = ch - a.scale[host], ch + a.scale[host]
-    lo, up = np.minimum(lo_h, co - ho), np.maximum(up_h, co + ho)
+    axes, (lo_h, up_h), (lo_o, up_o) = frame_extents(a, host, other)
+    lo, up = np.minimum(lo_h, lo_o), np.maximum(up_h, up_o)
     k = int(np.argmax((up - lo) - (up_h - lo_h)))
     lo_k, up_k = lo_h.copy(), up_h.copy()
     lo_k[k], up_k[k] = lo[k], up[k]
     bounds = [(lo, up)] if np.allclose(lo_k, lo) and np.allclose(up_k, up) else [(lo, up), (lo_k, up_k)]
-    return [Assembly([a.kinds[host]], [axes.T @ ((l + u) / 2)], [a.rotation[host]], [(u - l) / 2]) for l, u in bounds]
+    return [spanning(a, host, axes, l, u) for l, u in bounds]
 
 
 def outside_volume(one: Assembly, a: Assembly, rng, samples=SAMPLES):

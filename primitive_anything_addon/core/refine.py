@@ -270,19 +270,32 @@ def merge_candidates(a: Assembly):
             tr = np.einsum("ab,kbc,ac->k", R[i].T @ R[j], G, np.eye(3))
             if np.arccos(np.clip((tr.max() - 1.0) / 2.0, -1.0, 1.0)) > MERGE_TURN:
                 continue
-            axes = R[i].T  # rows: i's local axes in world coordinates
-            ci, cj = axes @ a.translation[i], axes @ a.translation[j]
-            hi = a.scale[i]
-            hj = support(a.subset([j] * 3), axes)
-            lo, up = np.minimum(ci - hi, cj - hj), np.maximum(ci + hi, cj + hj)
-            if np.any(np.abs(ci - cj) > hi + hj + MERGE_GAP):
+            axes, (lo_i, up_i), (lo_j, up_j) = frame_extents(a, i, j)
+            if np.any(np.maximum(lo_j - up_i, lo_i - up_j) > MERGE_GAP):  # apart along an axis
                 continue
-            merged = Assembly([a.kinds[i]], [axes.T @ ((lo + up) / 2)], [a.rotation[i]], [(up - lo) / 2])
+            merged = spanning(a, i, axes, np.minimum(lo_i, lo_j), np.maximum(up_i, up_j))
             ratio = float(volumes(merged)[0] / (vol[i] + vol[j]))
             if ratio <= MERGE_VOLUME:
                 out.append((ratio, i, j, merged))
     out.sort(key=lambda c: c[0])
     return out
+
+
+def frame_extents(a: Assembly, host, other):
+    """Along ``host``'s local axes: the extents of ``host`` and of ``other``.
+
+    -> (axes, (lo, up) of host, (lo, up) of other); axes (3, 3), rows: the host's local axes
+    in world coordinates; lo, up (3,) along them
+    """
+    axes = a.subset([host]).rotations()[0].T
+    ch, co = axes @ a.translation[host], axes @ a.translation[other]
+    ho = support(a.subset([other] * 3), axes)
+    return axes, (ch - a.scale[host], ch + a.scale[host]), (co - ho, co + ho)
+
+
+def spanning(a: Assembly, host, axes, lo, up) -> Assembly:
+    """The primitive of ``host``'s kind and rotation spanning lo..up along ``axes`` (one-primitive)."""
+    return Assembly([a.kinds[host]], [axes.T @ ((lo + up) / 2)], [a.rotation[host]], [(up - lo) / 2])
 
 
 def merge_primitives(a: Assembly, points, budget, seed=0, rounds=5, cost=0.0):
