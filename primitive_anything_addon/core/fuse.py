@@ -73,14 +73,15 @@ def candidates(a: Assembly, mirror=None, seed=0):
             hosts = (i, j) if a.kinds[i] != a.kinds[j] else (i if vol[i] >= vol[j] else j,)
             parts = vol[i] + vol[j]
             for merged in [m for h in hosts for m in bounding(a, h, j if h == i else i)]:
-                if volumes(merged)[0] > BOUND * parts:
+                size = volumes(merged)[0]
+                if size > BOUND * parts:
                     continue
                 if partner is not None:
                     if len(drop) == 2:  # across the plane or on it: the fused part is its own image
                         merged = onto_plane(merged, mirror)[0]
                     else:
                         merged = Assembly.concatenate([merged, reflect(merged, mirror)])
-                waste = outside_volume(merged.subset([0]), a, rng) / parts
+                waste = size * outside_share(merged.subset([0]), a, rng) / parts
                 if waste <= WASTE:
                     out.append((waste, drop, merged))
     out.sort(key=lambda c: c[0])
@@ -115,9 +116,9 @@ def bounding(a: Assembly, host, other):
     return [spanning(a, host, axes, l, u) for l, u in bounds]
 
 
-def outside_volume(one: Assembly, a: Assembly, rng, samples=SAMPLES):
-    """Volume of the primitive ``one`` outside every primitive of ``a`` (Monte Carlo)."""
+def outside_share(one: Assembly, a: Assembly, rng, samples=SAMPLES):
+    """Share of the primitive ``one``'s volume outside every primitive of ``a`` (Monte Carlo)."""
     q = rng.uniform(-1.0, 1.0, size=(samples, 3))
     q = q[inside_canonical(q, one.kinds[0])]
     x = one.translation[0] + (q * one.scale[0]) @ one.rotations()[0].T
-    return float(volumes(one)[0] * (~contains(a, x).any(1)).mean()) if len(x) else 0.0
+    return float((~contains(a, x).any(1)).mean()) if len(x) else 0.0

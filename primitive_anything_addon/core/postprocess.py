@@ -107,15 +107,15 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
                                  max_primitives=max_primitives, cost=cost)
             if len(panels):
                 options.append(panels), sources.append("boards")
+    few, few_normals = _subsample(points, normals, seed)  # fusion and the choice need shape, not density
     if FUSE and refine and len(points) and strength > 0:
-        few, few_normals = _subsample(points, normals, seed)
         options = [fuse(o, few, few_normals, mirror=plane, cost=cost * strength, seed=seed)[0] for o in options]
     unsnapped = list(options)
     if snap:
         options = [snap_contacts(o, snap_tolerance, mirror=plane) if len(o) else o for o in options]
     needed = measure or len(options) > 1
     judge = score_and_gap if len(options) > 1 else lambda o, p, s: (score(o, p, s), 0.0)
-    sample = _subsample(points, None, seed)[0] if len(options) > 1 else points  # choosing needs shape, not density
+    sample = few if len(options) > 1 else points
     measured = [judge(o, sample, seed) if needed and len(o) and len(points) else (nan, nan) for o in options]
     scores = [m[0] for m in measured]
     worth = [s + cost * strength * len(o) + FARTHEST_WEIGHT * far for (s, far), o in zip(measured, options)]
