@@ -43,7 +43,7 @@ from .canonical import canonicalize
 from .distance import signed_distance
 from .fit import Layout, drop, evaluate, group_removals, largest_gap, score, score_and_gap
 from .primitives import CUBOID, CYLINDER, ELLIPSOID, Assembly, matrix_to_euler
-from .refine import GAP_GUARD, PRIMITIVE_COST, TOLERANCE, _unit, optimize, prune_primitives
+from .refine import GAP_GUARD, PRIMITIVE_COST, TOLERANCE, _unit, optimize, prune_primitives, subsample
 from .symmetry import mirror_partners, symmetrize
 
 GAP = 0.03  # model frame (longest side 1.6): an input point farther than this outside is uncovered
@@ -98,10 +98,7 @@ def complete(assembly: Assembly, points, normals=None, *, mirror=None, max_primi
     if len(points) == 0:
         return a, info
     full = points
-    if len(points) > MAX_POINTS:
-        pick = np.random.default_rng(seed).choice(len(points), MAX_POINTS, replace=False)
-        points = points[pick]
-        normals = None if normals is None else np.asarray(normals)[pick]
+    points, normals = subsample(points, normals, seed, MAX_POINTS)
     normals = None if normals is None else _unit(normals)
     best = _worth(a, points, seed)
     settings = dict(mirror=mirror, tolerance=tolerance, cost=cost, seed=seed)

@@ -21,7 +21,7 @@ from .canonical import canonicalize
 from .distance import contains, volumes
 from .fit import Layout, evaluate
 from .primitives import Assembly, inside_canonical
-from .refine import POLISH_ITERATIONS, frame_extents, optimize, spanning
+from .refine import POLISH_ITERATIONS, best_replacement, frame_extents, optimize, spanning
 from .symmetry import mirror_partners, onto_plane, reflect
 
 WASTE = 0.15  # fused volume outside the union, at most this share of the two parts' volume
@@ -44,12 +44,8 @@ def fuse(a: Assembly, points, normals=None, *, mirror=None, cost=0.0, seed=0, ro
     current = evaluate(a, Layout.of(a.kinds, seed), points).score
     fusions = 0
     for _ in range(rounds):
-        best = None
-        for _, drop, new in candidates(a, mirror, seed)[:CANDIDATES]:
-            cand = Assembly.concatenate([a.subset(np.setdiff1d(np.arange(len(a)), drop)), new])
-            sc = evaluate(cand, Layout.of(cand.kinds, seed), points).score
-            if sc <= current + cost * (len(a) - len(cand)) and (best is None or sc < best[0]):
-                best = (sc, cand)
+        options = [(drop, new) for _, drop, new in candidates(a, mirror, seed)[:CANDIDATES]]
+        best = best_replacement(a, options, points, seed, lambda saved: current + cost * saved)
         if best is None:
             break
         (current, a), fusions = best, fusions + 1

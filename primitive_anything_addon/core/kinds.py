@@ -22,7 +22,7 @@ from .canonical import canonicalize
 from .distance import contains, signed_distance
 from .fit import Layout, evaluate, nearest, per_primitive, quadrature, score
 from .primitives import CUBOID, CYLINDER, ELLIPSOID, Assembly, matrix_to_euler
-from .refine import MAX_POINTS, _unit, optimize
+from .refine import _unit, optimize, subsample
 from .sampling import CONTACT_EPS
 from .symmetry import mirror_partners, reflect
 
@@ -64,10 +64,8 @@ def switch_kinds(a: Assembly, points, normals=None, *, mirror=None, seed=0):
     points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
     if len(a) == 0 or len(points) == 0:
         return a, 0
-    rng = np.random.default_rng(seed)
-    pick = np.arange(len(points)) if len(points) <= MAX_POINTS else rng.choice(len(points), MAX_POINTS, replace=False)
-    points = points[pick]
-    normals = None if normals is None else _unit(np.asarray(normals, dtype=np.float64)[pick])
+    points, normals = subsample(points, normals, seed)
+    normals = None if normals is None else _unit(normals)
     screen = points[:SCREEN_POINTS]  # i.i.d. samples (or a random subset): the first ones will do
     partner = mirror_partners(a, mirror) if mirror is not None else np.full(len(a), -1)
     current, judge, switched = None, Swaps(a, screen, seed), 0  # current: the full score, when first needed

@@ -40,7 +40,7 @@ from .fit import score, score_and_gap
 from .fuse import fuse
 from .kinds import switch_kinds
 from .primitives import Assembly
-from .refine import MAX_POINTS, PRIMITIVE_COST
+from .refine import PRIMITIVE_COST, subsample
 from .refine import refine as refine_assembly
 from .snapping import TOLERANCE as SNAP_TOLERANCE
 from .snapping import snap_contacts
@@ -107,7 +107,7 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
                                  max_primitives=max_primitives, cost=cost)
             if len(panels):
                 options.append(panels), sources.append("boards")
-    few, few_normals = _subsample(points, normals, seed)  # fusion and the choice need shape, not density
+    few, few_normals = subsample(points, normals, seed)  # fusion and the choice need shape, not density
     if FUSE and refine and len(points) and strength > 0:
         options = [fuse(o, few, few_normals, mirror=plane, cost=cost * strength, seed=seed)[0] for o in options]
     unsnapped = list(options)
@@ -134,14 +134,6 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
             "primitives": (len(assembly), len(a)), "completed": len(a) - len(options[0]), "source": sources[pick],
             "worth": dict(zip(sources, worth)), "options": dict(zip(sources, options))}
     return a, info
-
-
-def _subsample(points, normals, seed):
-    """At most MAX_POINTS of the samples (and their normals), drawn with ``seed``."""
-    if len(points) <= MAX_POINTS:
-        return points, normals
-    pick = np.random.default_rng(seed).choice(len(points), MAX_POINTS, replace=False)
-    return points[pick], None if normals is None else np.asarray(normals)[pick]
 
 
 def from_boards(points, normals, plane=None, *, strength=1.0, seed=0, prune=True, merge=True,

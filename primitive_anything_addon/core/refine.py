@@ -82,11 +82,7 @@ def refine(assembly: Assembly, points, normals=None, strength=1.0, seed=0, prune
     points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
     if len(assembly) == 0 or len(points) == 0 or strength <= 0:
         return canonicalize(assembly)
-    rng = np.random.default_rng(seed)
-    if len(points) > MAX_POINTS:
-        pick = rng.choice(len(points), MAX_POINTS, replace=False)
-        points = points[pick]
-        normals = None if normals is None else np.asarray(normals)[pick]
+    points, normals = subsample(points, normals, seed)
     normals = _unit(normals) if normals is not None else None
 
     a = assembly.copy()
@@ -226,6 +222,15 @@ def _group_sum(values, owner, n):
     return out.reshape((n,) + values.shape[1:])
 
 
+def subsample(points, normals, seed, limit=MAX_POINTS):
+    """At most ``limit`` of the samples (and their normals, which may be None), drawn with
+    ``seed``: the fits need the shape, not the density."""
+    if len(points) <= limit:
+        return points, normals
+    pick = np.random.default_rng(seed).choice(len(points), limit, replace=False)
+    return points[pick], None if normals is None else np.asarray(normals)[pick]
+
+
 def _unit(v):
     v = np.asarray(v, dtype=np.float64).reshape(-1, 3)
     return v / np.maximum(np.linalg.norm(v, axis=1, keepdims=True), 1e-12)
@@ -298,6 +303,21 @@ def spanning(a: Assembly, host, axes, lo, up) -> Assembly:
     return Assembly([a.kinds[host]], [axes.T @ ((lo + up) / 2)], [a.rotation[host]], [(up - lo) / 2])
 
 
+def best_replacement(a: Assembly, options, points, seed, allowed):
+    """Of ``a`` with the primitives ``drop`` replaced by ``new``, for each (drop, new) in
+    ``options``: the best-scoring one that scores at most ``allowed(primitives saved)``.
+
+    -> (score, assembly) or None (merging and fusion share this)
+    """
+    best = None
+    for drop, new in options:
+        cand = Assembly.concatenate([a.subset(np.setdiff1d(np.arange(len(a)), drop)), new])
+        sc = evaluate(cand, Layout.of(cand.kinds, seed), points).score
+        if sc <= allowed(len(a) - len(cand)) and (best is None or sc < best[0]):
+            best = (sc, cand)
+    return best
+
+
 def merge_primitives(a: Assembly, points, budget, seed=0, rounds=5, cost=0.0):
     """Replace pairs by their bounding primitive while the score stays <= budget or rises by
     at most ``cost`` per merge.
@@ -313,13 +333,8 @@ def merge_primitives(a: Assembly, points, budget, seed=0, rounds=5, cost=0.0):
         if current is None and cost > 0:
             current = evaluate(a, Layout.of(a.kinds, seed), points).score
         limit = budget if current is None else max(budget, current + cost)
-        best = None
-        for _, i, j, merged in candidates:
-            rest = np.delete(np.arange(len(a)), [i, j])
-            cand = Assembly.concatenate([a.subset(rest), merged])
-            sc = evaluate(cand, Layout.of(cand.kinds, seed), points).score
-            if sc <= limit and (best is None or sc < best[0]):
-                best = (sc, cand)
+        best = best_replacement(a, [([i, j], merged) for _, i, j, merged in candidates], points, seed,
+                                lambda saved: limit)
         if best is None:
             break
         (current, a), merges = best, merges + 1
