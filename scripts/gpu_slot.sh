@@ -2,7 +2,8 @@
 # One GPU slot: a new run that starts from the main run's weights, trains for MINUTES on the
 # GPU with many loader processes, and writes the exported weights and the logs to $OUT.
 #
-#   device run, from this checkout (the checkpoint is gitignored, so it is carried):
+#   device run, from this checkout (the checkpoint is gitignored, so it is carried when there is
+#   one; without it the slot starts from the bundled weights in git):
 #     command: bash scripts/gpu_slot.sh    carry: ["runs/main/ckpt.pt"]    timeout_s: 600
 #   then here: .venv/bin/python bench/bench_pipeline.py --weights <files_at>/weights --first-seed 10700000 ...
 #
@@ -19,10 +20,11 @@ PYTHON=${PYTHON:-python}
 MINUTES=${MINUTES:-8}                              # training time; export and copying follow
 WORKERS=${WORKERS:-$(( $(nproc) > 3 ? $(nproc) - 2 : 1 ))}  # corpus generation is the CPU side's work
 BATCH=${BATCH:-128}
-INIT=${INIT:-runs/main/ckpt.pt}
+# the main run's checkpoint when carried, else the bundled weights (in git; fp16, fresh optimizer)
+INIT=${INIT:-$( [ -f runs/main/ckpt.pt ] && echo runs/main/ckpt.pt || echo primitive_anything_addon/weights )}
 export PYTHONUNBUFFERED=1
 
-[ -f "$INIT" ] || { echo "no checkpoint at $INIT (carry it)"; exit 2; }
+[ -e "$INIT" ] || { echo "no checkpoint or weights at $INIT"; exit 2; }
 mkdir -p "$OUT/run"
 "$PYTHON" -c "import torch; print('torch', torch.__version__, 'cuda', torch.cuda.is_available())"
 "$PYTHON" -m training.train --out "$OUT/run" --init-from "$INIT" --minutes "$MINUTES" --steps 1000000 \

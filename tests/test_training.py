@@ -94,6 +94,29 @@ def test_a_new_run_can_start_from_another_runs_weights(tmp_path):
     assert c["step"] == 3 and c["training_info"]["init_from"]["step"] == 3
 
 
+def test_a_new_run_can_start_from_exported_weights(tmp_path):
+    """The checkpoint can be lost (it is not in git); the bundled fp16 weights are enough."""
+    from training.export import import_weights
+
+    first = str(tmp_path / "a")
+    train_main(["--out", first, "--steps", "3", "--val-every", "3"] + TINY)
+    export_main([os.path.join(first, "ckpt.pt"), "--out", str(tmp_path / "w")])
+    a = torch.load(os.path.join(first, "ckpt.pt"), weights_only=False)
+    start = import_weights(str(tmp_path / "w"))
+    assert start["step"] == 3 and start["config"] == a["config"]
+    for k, v in a["model"].items():  # fp16 rounding only; the recomputed buffer exactly
+        torch.testing.assert_close(start["model"][k], v, atol=1e-3, rtol=1e-3)
+    second = str(tmp_path / "b")
+    train_main(["--out", second, "--steps", "2", "--val-every", "2", "--data-seed", "2",
+                "--init-from", str(tmp_path / "w")] + TINY)
+    b = torch.load(os.path.join(second, "ckpt.pt"), weights_only=False)
+    assert b["step"] == 2 and b["training_info"]["init_from"]["step"] == 3
+    config = tmp_path / "w" / "model.json"
+    config.write_text(json.dumps({**json.loads(config.read_text()), "format_version": 99}))
+    with pytest.raises(ValueError, match="format"):
+        import_weights(str(tmp_path / "w"))
+
+
 def test_ddp_two_cpu_processes(tmp_path):
     out = str(tmp_path / "ddp")
     cmd = [sys.executable, "-m", "torch.distributed.run", "--nproc_per_node", "2", "--master_port", "29517",

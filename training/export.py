@@ -39,6 +39,30 @@ def export_model(model, out_dir, training_info=None, dtype=np.float16):
     return meta
 
 
+def import_weights(directory):
+    """Exported weights as a checkpoint a new run can start from (train.py --init-from).
+
+    The inverse of export_model, for when the torch checkpoint is gone: the bundled fp16
+    weights are in git, checkpoints are not.  -> {"config", "model", "step", "training_info"}
+    """
+    from training.model import ModelConfig, PrimitiveTransformer
+
+    with open(os.path.join(directory, CONFIG_FILE), encoding="utf-8") as fh:
+        meta = json.load(fh)
+    if meta.get("format_version") != FORMAT_VERSION:
+        raise ValueError(f"{directory}: weights format {meta.get('format_version')!r}, expected {FORMAT_VERSION}")
+    model = PrimitiveTransformer(ModelConfig(**meta["model"]))
+    state = model.state_dict()
+    with np.load(os.path.join(directory, WEIGHTS_FILE), allow_pickle=False) as data:
+        missing = set(state) - set(data.files) - NOT_EXPORTED
+        if missing or set(data.files) - set(state):
+            raise ValueError(f"{directory}: weights do not match their config ({sorted(missing)[:3]} ...)")
+        for k in data.files:
+            state[k] = torch.from_numpy(data[k].astype(np.float32))
+    training = meta.get("training") or {}
+    return {"config": meta["model"], "model": state, "step": training.get("steps", 0), "training_info": training}
+
+
 def _as_module(command):
     """sys.argv[0] under ``python -m`` is the script's path; write the command as typed."""
     script, _, rest = command.partition(" ")

@@ -46,7 +46,8 @@ def parse_args(argv=None):
     ap.add_argument("--backend", default=None, help="DDP backend (default: nccl on GPU, gloo on CPU)")
     ap.add_argument("--init-from", default=None,
                     help="a new run (step 0, fresh optimizer and schedule) starting from this checkpoint's "
-                         "weights and model size; use another --data-seed so no sample is seen twice")
+                         "weights and model size, or from an exported weights folder (the bundled "
+                         "primitive_anything_addon/weights); use another --data-seed so no sample is seen twice")
     for f in fields(ModelConfig):  # model size flags, e.g. --width 192 --depth 6
         ap.add_argument("--" + f.name.replace("_", "-"), type=type(f.default), default=f.default)
     return ap.parse_args(argv)
@@ -128,7 +129,12 @@ def main(argv=None):
     ckpt = torch.load(ckpt_path, map_location="cpu", weights_only=False) if os.path.exists(ckpt_path) else None
     start = None  # weights a new run starts from (--init-from); a resumed run ignores them
     if args.init_from and not ckpt:
-        start = torch.load(args.init_from, map_location="cpu", weights_only=False)
+        if os.path.isdir(args.init_from):  # exported weights (model.json + model.npz)
+            from training.export import import_weights
+
+            start = import_weights(args.init_from)
+        else:
+            start = torch.load(args.init_from, map_location="cpu", weights_only=False)
         cfg = ModelConfig(**start["config"])
         info = {"init_from": {"checkpoint": args.init_from, "step": start["step"],
                               "training_info": start.get("training_info", {})}}
