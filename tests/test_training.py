@@ -11,7 +11,7 @@ import pytest
 torch = pytest.importorskip("torch")
 
 from primitive_anything_addon.core.engine import load_model  # noqa: E402
-from training.data import TRAIN_SEED_BASE, VALIDATION_SEED, CorpusBatches, train_seed  # noqa: E402
+from training.data import TRAIN_SEED_BASE, VALIDATION_SEED, CorpusBatches, jitter_history, train_seed  # noqa: E402
 from training.export import main as export_main  # noqa: E402
 from training.loss import PrimitiveLoss, euler_to_matrix  # noqa: E402
 from training.model import ModelConfig, PrimitiveTransformer  # noqa: E402
@@ -37,6 +37,23 @@ def test_batches_have_padding_and_lengths():
     pts, nrm, rows, lengths = next(iter(CorpusBatches(1, 4, 64, 8, 24, pool=2)))
     assert pts.shape == (4, 64, 3) and rows.shape[0] == 4 and rows.shape[2] == 10
     assert int(lengths.max()) == rows.shape[1] and int(lengths.min()) >= 1
+
+
+def test_jittered_history_stays_in_range():
+    from primitive_anything_addon.core import tokenizer as tok
+
+    g = torch.Generator().manual_seed(0)
+    rows = torch.stack([torch.randint(0, 3, (8, 40)), *[torch.randint(0, n, (8, 40)) for n in
+                        [tok.N_TRANSLATION] * 3 + [tok.N_ROTATION] * 3 + [tok.N_SCALE] * 3]], dim=-1)
+    rows[0, :, 1:] = 0  # edge bins: clamped (t, s) or wrapped (r), never out of range
+    assert jitter_history(rows, 0.0) is rows
+    out = jitter_history(rows, 0.5, g)
+    assert out.shape == rows.shape and out.dtype == rows.dtype and torch.equal(out[..., 0], rows[..., 0])
+    for lo, n in ((1, tok.N_TRANSLATION), (4, tok.N_ROTATION), (7, tok.N_SCALE)):
+        assert int(out[..., lo:lo + 3].min()) >= 0 and int(out[..., lo:lo + 3].max()) < n
+    moved = (out != rows)[..., 1:].any(-1).float().mean()
+    assert 0.35 < float(moved) < 0.55  # about half the primitives, by a bin or two
+    assert float((out - rows)[..., 1:4].abs().float().mean()) < 2.0
 
 
 def test_loss_decreases_on_a_fixed_batch():
@@ -107,7 +124,7 @@ def test_a_new_run_can_start_from_exported_weights(tmp_path):
     for k, v in a["model"].items():  # fp16 rounding only; the recomputed buffer exactly
         torch.testing.assert_close(start["model"][k], v, atol=1e-3, rtol=1e-3)
     second = str(tmp_path / "b")
-    train_main(["--out", second, "--steps", "2", "--val-every", "2", "--data-seed", "2",
+    train_main(["--out", second, "--steps", "2", "--val-every", "2", "--data-seed", "2", "--history-noise", "0.3",
                 "--init-from", str(tmp_path / "w")] + TINY)
     b = torch.load(os.path.join(second, "ckpt.pt"), weights_only=False)
     assert b["step"] == 2 and b["training_info"]["init_from"]["step"] == 3

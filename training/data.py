@@ -9,10 +9,12 @@ from __future__ import annotations
 import numpy as np
 import torch
 
+from primitive_anything_addon.core import tokenizer as tok
 from primitive_anything_addon.core.sampling import farthest_point_order
 
 TRAIN_SEED_BASE = 1_000_000_000  # training seeds: data_seed * BASE + index (data_seed >= 1)
 VALIDATION_SEED = 10_000_000  # held-out objects: VALIDATION_SEED + k; bench/ tests on 10_500_000 + k
+JITTER_BINS = 1.5  # std of a jittered history attribute, in bins (jitter_history)
 
 
 def train_seed(data_seed, index):
@@ -71,6 +73,26 @@ class CorpusBatches(torch.utils.data.IterableDataset):
             batches = [samples[i : i + self.batch_size] for i in range(0, len(samples), self.batch_size)]
             for k in pool_rng.permutation(len(batches)):
                 yield collate(batches[k], self.n_latents)
+
+
+def jitter_history(rows, p, generator=None):
+    """The primitives so far as a decoder would have emitted them: each, with probability p,
+    moved by a bin or two in translation, rotation and scale.
+
+    Teacher forcing shows the trunk only exact histories; at inference its own slightly-off
+    primitives come back as input, and a trunk that never saw one may repeat or lose a part.
+    The targets stay exact.  rows (B, n, 10) long -> the same, jittered.
+    """
+    if p <= 0:
+        return rows
+    B, n = rows.shape[:2]
+    hit = torch.rand((B, n, 1), generator=generator, device=rows.device) < p
+    step = torch.randn((B, n, 9), generator=generator, device=rows.device) * JITTER_BINS
+    moved = rows[..., 1:] + torch.where(hit, step.round().long(), torch.zeros_like(rows[..., 1:]))
+    t = moved[..., 0:3].clamp(0, tok.N_TRANSLATION - 1)
+    r = moved[..., 3:6] % tok.N_ROTATION  # angles wrap
+    s = moved[..., 6:9].clamp(0, tok.N_SCALE - 1)
+    return torch.cat([rows[..., :1], t, r, s], dim=-1)
 
 
 def validation_samples(count, n_points, max_primitives, offset=0):

@@ -216,12 +216,14 @@ class PrimitiveTransformer(nn.Module):
             "s": self.head_s(torch.cat([f, e_c, e_t, e_r], -1)).view(B, n, 3, tok.N_SCALE),
         }
 
-    def forward(self, points, normals, rows):
+    def forward(self, points, normals, rows, history=None):
         """Logits at every step: step j predicts EOS-or-primitive j+1 of ``rows`` (B, n, 10).
 
+        history : what the trunk reads as the primitives so far (default ``rows``; training may
+            pass a jittered copy, data.jitter_history); the cascade reads ``rows``.
         Returns dict with eos (B, n+1) and attribute logits for the n real primitives.
         """
-        f = self.features(points, normals, rows)  # (B, n+1, C)
+        f = self.features(points, normals, rows if history is None else history)  # (B, n+1, C)
         out = self.heads(f[:, :-1], rows)
         out["eos"] = self.head_eos(f)[..., 0]
         return out

@@ -20,7 +20,7 @@ import numpy as np
 import torch
 import torch.distributed as dist
 
-from training.data import CorpusBatches, collate, validation_samples
+from training.data import CorpusBatches, collate, jitter_history, validation_samples
 from training.loss import PrimitiveLoss
 from training.model import ModelConfig, PrimitiveTransformer
 
@@ -38,6 +38,8 @@ def parse_args(argv=None):
     ap.add_argument("--weight-decay", type=float, default=0.05)
     ap.add_argument("--chamfer-weight", type=float, default=2.0)
     ap.add_argument("--data-seed", type=int, default=1)
+    ap.add_argument("--history-noise", type=float, default=0.0,
+                    help="share of the primitives so far the trunk reads jittered (data.jitter_history; 0 = exact)")
     ap.add_argument("--workers", type=int, default=1, help="data loader processes per training process")
     ap.add_argument("--val-every", type=int, default=250)
     ap.add_argument("--val-count", type=int, default=64)
@@ -187,7 +189,7 @@ def main(argv=None):
         elapsed = elapsed_before + _clock(t_start, world, device)
         for g in opt.param_groups:
             g["lr"] = lr_at(step, args, elapsed)
-        loss, parts = loss_fn(ddp(pts, nrm, rows), rows, lengths)
+        loss, parts = loss_fn(ddp(pts, nrm, rows, jitter_history(rows, args.history_noise)), rows, lengths)
         opt.zero_grad(set_to_none=True)
         loss.backward()
         torch.nn.utils.clip_grad_norm_(model.parameters(), 1.0)
