@@ -21,6 +21,7 @@ import torch
 import torch.distributed as dist
 
 from training.data import CorpusBatches, collate, jitter_history, validation_samples
+from training.export import import_weights
 from training.loss import PrimitiveLoss
 from training.model import ModelConfig, PrimitiveTransformer
 
@@ -132,8 +133,6 @@ def main(argv=None):
     start = None  # weights a new run starts from (--init-from); a resumed run ignores them
     if args.init_from and not ckpt:
         if os.path.isdir(args.init_from):  # exported weights (model.json + model.npz)
-            from training.export import import_weights
-
             start = import_weights(args.init_from)
         else:
             start = torch.load(args.init_from, map_location="cpu", weights_only=False)
