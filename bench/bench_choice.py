@@ -2,6 +2,7 @@
 
     .venv/bin/python bench/bench_choice.py --count 60                     # tuning objects
     .venv/bin/python bench/bench_choice.py --count 60 --weights runs/candidate_7
+    .venv/bin/python bench/bench_choice.py --count 160 --jobs 2 --json /tmp/choice.json   # every answer's rows
 
 Post-processing builds up to four answers (postprocess.py: the decoded one refined, the same
 completed, one from the points alone, one from the boards) and keeps the one with the least
@@ -17,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import collections
+import json
 import os
 import sys
 
@@ -52,7 +54,9 @@ def answers(item, args):
         if len(a):
             r = metrics.score(ref, a, seed=args.seed)
             r.update(metrics.segmentation_scores(tp, tl, a, seed=args.seed))
-            rows[source] = {**r, "primitives": len(a)}
+            rows[source] = {**{k: float(x) for k, x in r.items()}, "primitives": len(a),
+                            "within_30": float(abs(len(a) - len(truth)) <= 0.3 * len(truth)),
+                            "worth": float(info["worth"].get(source, np.nan))}
     print(name, info["source"], " ".join(f"{s}: n={r['primitives']} CD {r['chamfer']:.4f} SC "
                                          f"{r['segmentation_covering']:.2f}" for s, r in rows.items()), flush=True)
     return name, info["source"], rows
@@ -65,7 +69,8 @@ def _answers_star(work):
 def summary(results):
     def line(label, rs):
         print(f"{label:22s} " + " ".join(f"{k[:9]} {np.mean([r[k] for r in rs]):.4f}" for k in KEYS)
-              + f" primitives {np.mean([r['primitives'] for r in rs]):5.1f}")
+              + f" primitives {np.mean([r['primitives'] for r in rs]):5.1f}"
+              + f" within 30% {np.mean([r['within_30'] for r in rs]):.0%}")
 
     kept = collections.Counter(source for _, source, _ in results)
     print(f"\n{len(results)} objects; answers kept: " + ", ".join(f"{s} {n}" for s, n in kept.most_common()))
@@ -77,6 +82,7 @@ def summary(results):
     candidates = [[r for s, r in rows.items() if s != "kept"] for _, _, rows in results]
     line("oracle: best CD", [min(c, key=lambda r: r["chamfer"]) for c in candidates])
     line("oracle: best SC", [max(c, key=lambda r: r["segmentation_covering"]) for c in candidates])
+    line("oracle: best RI", [max(c, key=lambda r: r["rand_index"]) for c in candidates])
 
 
 def main(argv=None):
@@ -87,6 +93,7 @@ def main(argv=None):
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--detail", type=float, default=pipeline.Settings.detail)
     ap.add_argument("--jobs", type=int, default=1, help="objects in parallel processes")
+    ap.add_argument("--json", help="also write every answer's scores, worth and count here")
     args = ap.parse_args(argv)
     work = [(item, args) for item in synthetic_inputs(args.count, args.first_seed)]
     if args.jobs > 1:
@@ -98,6 +105,9 @@ def main(argv=None):
     else:
         results = [answers(*w) for w in work]
     summary(results)
+    if args.json:
+        with open(args.json, "w", encoding="utf-8") as fh:
+            json.dump({name: {"kept": source, "answers": rows} for name, source, rows in results}, fh, indent=1)
 
 
 if __name__ == "__main__":

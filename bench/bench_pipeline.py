@@ -4,6 +4,7 @@
     .venv/bin/python bench/bench_pipeline.py --meshes ../shared/meshes
     .venv/bin/python bench/bench_pipeline.py --count 4 --weights /tmp/w --out /tmp/report
     .venv/bin/python bench/bench_pipeline.py --count 200 --images 24 --out reports/benchmark_synthetic
+    .venv/bin/python bench/bench_pipeline.py --count 160 --first-seed 10700000 --quality best --no-images
 
 Methods, each scored in the model frame with metrics.score (DESIGN_NOTES section 2):
 
@@ -190,7 +191,7 @@ def evaluate(item, args, draw=True):
 
     name, v, f, truth = item
     model = load_model(args.weights)  # cached per process
-    settings = pipeline.Settings(n_points=args.points, seed=args.seed, detail=args.detail)
+    settings = pipeline.Settings(n_points=args.points, seed=args.seed, detail=args.detail, quality=args.quality)
     v, f, M = pipeline.prepare_mesh(v, f)
     vm = normalize.apply(M, v)
     ref, ref_normals = metrics.visible_surface_points(vm, f, metrics.N_SAMPLES, seed=args.seed)
@@ -228,11 +229,13 @@ def main(argv=None):
     ap.add_argument("--points", type=int, default=pipeline.Settings.n_points)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--detail", type=float, default=pipeline.Settings.detail, help="refinement's Detail setting")
+    ap.add_argument("--quality", choices=pipeline.QUALITY_MODES, default=pipeline.Settings.quality,
+                    help="decoding: fast, or best of several candidates per step")
     ap.add_argument("--images", type=int, help="pictures of the first N inputs only (default: all)")
     ap.add_argument("--no-images", action="store_true", help="no pictures (as --images 0)")
     ap.add_argument("--jobs", type=int, default=1, help="inputs scored in parallel processes (times are per process)")
     args = ap.parse_args(argv)
-    settings = pipeline.Settings(n_points=args.points, seed=args.seed, detail=args.detail)
+    settings = pipeline.Settings(n_points=args.points, seed=args.seed, detail=args.detail, quality=args.quality)
     os.makedirs(os.path.join(args.out, "images"), exist_ok=True)
     inputs = list(mesh_inputs(args.meshes) if args.meshes else synthetic_inputs(args.count, args.first_seed))
     source = f"meshes in `{args.meshes}`" if args.meshes else \

@@ -150,3 +150,18 @@ def test_ddp_two_cpu_processes(tmp_path):
     assert proc.returncode == 0, proc.stderr[-2000:]
     ckpt = torch.load(str(tmp_path / "timed" / "ckpt.pt"), weights_only=False)
     assert ckpt["step"] >= 1 and ckpt["training_info"]["steps"] == ckpt["step"]
+
+
+def test_a_new_run_can_read_more_points_through_more_queries(tmp_path):
+    """No weight depends on the point or query count, so --reencode changes them on a trained model."""
+    first, second = str(tmp_path / "a"), str(tmp_path / "b")
+    train_main(["--out", first, "--steps", "2", "--val-every", "2"] + TINY)
+    train_main(["--out", second, "--steps", "2", "--val-every", "2", "--data-seed", "2", "--reencode", "96", "12",
+                "--init-from", os.path.join(first, "ckpt.pt")] + TINY)
+    a = torch.load(os.path.join(first, "ckpt.pt"), weights_only=False)
+    b = torch.load(os.path.join(second, "ckpt.pt"), weights_only=False)
+    assert (b["config"]["n_points"], b["config"]["n_latents"]) == (96, 12)
+    assert {k: v for k, v in b["config"].items() if k not in ("n_points", "n_latents")} == \
+        {k: v for k, v in a["config"].items() if k not in ("n_points", "n_latents")}
+    assert b["model"].keys() == a["model"].keys()
+    assert all(b["model"][k].shape == a["model"][k].shape for k in a["model"])

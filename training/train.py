@@ -14,7 +14,7 @@ import math
 import os
 import sys
 import time
-from dataclasses import fields
+from dataclasses import fields, replace
 
 import numpy as np
 import torch
@@ -51,6 +51,9 @@ def parse_args(argv=None):
                     help="a new run (step 0, fresh optimizer and schedule) starting from this checkpoint's "
                          "weights and model size, or from an exported weights folder (the bundled "
                          "primitive_anything_addon/weights); use another --data-seed so no sample is seen twice")
+    ap.add_argument("--reencode", type=int, nargs=2, metavar=("POINTS", "LATENTS"), default=None,
+                    help="with --init-from: read POINTS points through LATENTS queries instead of the start's "
+                         "counts (no weight depends on either, so a trained model can learn to use more)")
     for f in fields(ModelConfig):  # model size flags, e.g. --width 192 --depth 6
         ap.add_argument("--" + f.name.replace("_", "-"), type=type(f.default), default=f.default)
     return ap.parse_args(argv)
@@ -137,6 +140,8 @@ def main(argv=None):
         else:
             start = torch.load(args.init_from, map_location="cpu", weights_only=False)
         cfg = ModelConfig(**start["config"])
+        if args.reencode:
+            cfg = replace(cfg, n_points=args.reencode[0], n_latents=args.reencode[1])
         info = {"init_from": {"checkpoint": args.init_from, "step": start["step"],
                               "training_info": start.get("training_info", {})}}
     if ckpt:
