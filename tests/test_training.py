@@ -165,3 +165,5 @@ def test_a_new_run_can_read_more_points_through_more_queries(tmp_path):
         {k: v for k, v in a["config"].items() if k not in ("n_points", "n_latents")}
     assert b["model"].keys() == a["model"].keys()
     assert all(b["model"][k].shape == a["model"][k].shape for k in a["model"])
+    with pytest.raises(SystemExit):  # a new model has --n-points and --n-latents for that
+        train_main(["--out", str(tmp_path / "c"), "--steps", "1", "--reencode", "96", "12"] + TINY)

@@ -56,7 +56,11 @@ def parse_args(argv=None):
                          "counts (no weight depends on either, so a trained model can learn to use more)")
     for f in fields(ModelConfig):  # model size flags, e.g. --width 192 --depth 6
         ap.add_argument("--" + f.name.replace("_", "-"), type=type(f.default), default=f.default)
-    return ap.parse_args(argv)
+    args = ap.parse_args(argv)
+    if args.reencode and not args.init_from:
+        ap.error("--reencode changes a trained model's encoder counts: it needs --init-from "
+                 "(a new model takes --n-points and --n-latents)")
+    return args
 
 
 def lr_at(step, args, elapsed_s=0.0):
