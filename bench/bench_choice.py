@@ -27,7 +27,7 @@ import numpy as np
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
 sys.path.insert(0, ROOT)
 
-from bench.bench_pipeline import TUNING_SEED, run_methods, synthetic_inputs  # noqa: E402
+from bench.bench_pipeline import TUNING_SEED, count_within_30, run_methods, synthetic_inputs  # noqa: E402
 from primitive_anything_addon.core import metrics, normalize, pipeline  # noqa: E402
 from primitive_anything_addon.core.sampling import sample_union_surface  # noqa: E402
 
@@ -55,7 +55,7 @@ def answers(item, args):
             r = metrics.score(ref, a, seed=args.seed)
             r.update(metrics.segmentation_scores(tp, tl, a, seed=args.seed))
             rows[source] = {**{k: float(x) for k, x in r.items()}, "primitives": len(a),
-                            "within_30": float(abs(len(a) - len(truth)) <= 0.3 * len(truth)),
+                            "within_30": count_within_30(len(a), len(truth)),
                             "worth": float(info["worth"].get(source, np.nan))}
     print(name, info["source"], " ".join(f"{s}: n={r['primitives']} CD {r['chamfer']:.4f} SC "
                                          f"{r['segmentation_covering']:.2f}" for s, r in rows.items()), flush=True)

@@ -108,6 +108,11 @@ def run_methods(vertices, faces, settings, model, points_ref, details=None):
     return res, out
 
 
+def count_within_30(count, true_count):
+    """The model issue's count target for one object: 1.0 when within 30% of the truth."""
+    return float(abs(count - true_count) <= 0.3 * true_count)
+
+
 def scores(assembly, ref, truth_points=None, truth_labels=None, seed=0):
     row = metrics.score(ref, assembly, seed=seed)
     if truth_points is not None:
@@ -203,7 +208,7 @@ def evaluate(item, args, draw=True):
     for m, (a, sec) in results.items():
         by_method[m] = {**scores(a, ref, tp, tl, args.seed), "primitives": len(a), "seconds": sec}
         if truth is not None:  # the issue's target: a count within 30% of the truth
-            by_method[m]["count_within_30"] = float(abs(len(a) - len(truth)) <= 0.3 * len(truth))
+            by_method[m]["count_within_30"] = count_within_30(len(a), len(truth))
             by_method[m]["true_primitives"] = len(truth)
     print(name, " ".join(f"{m}: CD {r['chamfer']:.4f} IoU {r['voxel_iou']:.3f} n={r['primitives']} "
                          f"{r['seconds']:.1f}s" for m, r in by_method.items()), flush=True)
