@@ -39,6 +39,17 @@ def test_batches_have_padding_and_lengths():
     assert int(lengths.max()) == rows.shape[1] and int(lengths.min()) >= 1
 
 
+def test_count_shares_steer_the_stream_to_objects_of_many_parts():
+    from training.corpus.complexity import draw_target
+
+    lengths = next(iter(CorpusBatches(1, 4, 64, 8, 96, pool=1, shares=(0, 0, 1))))[3]
+    assert int(lengths.min()) >= 49  # one row per primitive
+    rng = np.random.default_rng(0)
+    assert max(draw_target(rng, 96, (1, 0, 0)) for _ in range(200)) <= 23
+    with pytest.raises(ValueError, match="shares must be 3 weights"):
+        draw_target(rng, 96, (1, 1))
+
+
 def test_jittered_history_stays_in_range():
     from primitive_anything_addon.core import tokenizer as tok
 

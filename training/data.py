@@ -49,8 +49,10 @@ class CorpusBatches(torch.utils.data.IterableDataset):
     several ranks / loader workers split one sequence without overlap.
     """
 
-    def __init__(self, data_seed, batch_size, n_points, n_latents, max_primitives, start=0, stride=1, pool=8):
+    def __init__(self, data_seed, batch_size, n_points, n_latents, max_primitives, start=0, stride=1, pool=8,
+                 shares=None):
         super().__init__()
+        self.shares = shares
         self.data_seed, self.batch_size = data_seed, batch_size
         self.n_points, self.n_latents, self.max_primitives = n_points, n_latents, max_primitives
         self.start, self.stride, self.pool = start, stride, pool
@@ -67,7 +69,8 @@ class CorpusBatches(torch.utils.data.IterableDataset):
             samples = []
             for _ in range(self.batch_size * self.pool):
                 seed = train_seed(self.data_seed, index)
-                samples.append(make_sample(seed, n_points=self.n_points, max_primitives=self.max_primitives))
+                samples.append(make_sample(seed, n_points=self.n_points, max_primitives=self.max_primitives,
+                                           shares=self.shares))
                 index += step
             samples.sort(key=lambda s: len(s.tokens))
             batches = [samples[i : i + self.batch_size] for i in range(0, len(samples), self.batch_size)]

@@ -41,6 +41,9 @@ def parse_args(argv=None):
     ap.add_argument("--data-seed", type=int, default=1)
     ap.add_argument("--history-noise", type=float, default=0.0,
                     help="share of the primitives so far the trunk reads jittered (data.jitter_history; 0 = exact)")
+    ap.add_argument("--count-shares", type=float, nargs=3, metavar=("FEW", "SOME", "MANY"), default=None,
+                    help="weights of the 1-23, 24-48 and 49-144 primitive buckets in the training stream "
+                         "(default the paper's 0.62 0.185 0.195; validation keeps the paper's)")
     ap.add_argument("--workers", type=int, default=1, help="data loader processes per training process")
     ap.add_argument("--val-every", type=int, default=250)
     ap.add_argument("--val-count", type=int, default=64)
@@ -167,7 +170,8 @@ def main(argv=None):
     ddp = torch.nn.parallel.DistributedDataParallel(model) if world > 1 else model
     loss_fn = PrimitiveLoss(chamfer_weight=args.chamfer_weight).to(device)
 
-    stream = CorpusBatches(args.data_seed, args.batch, cfg.n_points, cfg.n_latents, cfg.max_primitives, start=data_base + rank, stride=world)
+    stream = CorpusBatches(args.data_seed, args.batch, cfg.n_points, cfg.n_latents, cfg.max_primitives, start=data_base + rank, stride=world,
+                           shares=args.count_shares)
     loader = torch.utils.data.DataLoader(stream, batch_size=None, num_workers=args.workers, persistent_workers=args.workers > 0, prefetch_factor=4 if args.workers else None)
     val = validation_samples(args.val_count, cfg.n_points, cfg.max_primitives) if rank == 0 else []
 

@@ -78,7 +78,7 @@ def clean(assembly: Assembly, rng):
     return (kept, *encode_with_order(kept))
 
 
-def make_object(seed_or_rng, max_primitives=MAX_PRIMITIVES, family=None):
+def make_object(seed_or_rng, max_primitives=MAX_PRIMITIVES, family=None, shares=None):
     """(family name, Assembly, tokens, rank): the posed, normalized, cleaned object and its tokens.
 
     Redraws until the object is encodable (every half-extent inside the scale range, every
@@ -86,7 +86,7 @@ def make_object(seed_or_rng, max_primitives=MAX_PRIMITIVES, family=None):
     """
     rng = np.random.default_rng(seed_or_rng)
     cap = max_primitives if family is None else min(max_primitives, FAMILIES[family].sizes[1])
-    target = draw_target(rng, cap)  # fixed across redraws, so hard buckets keep their share
+    target = draw_target(rng, cap, shares)  # fixed across redraws, so hard buckets keep their share
     for attempt in range(BUILD_TRIES):
         last = attempt == BUILD_TRIES - 1
         name, parts = propose(rng, target, family, attempt)
@@ -101,13 +101,15 @@ def make_object(seed_or_rng, max_primitives=MAX_PRIMITIVES, family=None):
     raise RuntimeError(f"no valid object after {BUILD_TRIES} draws (family={family!r})")
 
 
-def make_sample(seed: int, n_points: int = 1024, max_primitives: int = MAX_PRIMITIVES, family: str | None = None) -> Sample:
+def make_sample(seed: int, n_points: int = 1024, max_primitives: int = MAX_PRIMITIVES, family: str | None = None,
+                shares=None) -> Sample:
     """The training sample for ``seed``.
 
     seed : int;  n_points : points per sample;  max_primitives : longest token sequence
-    (objects are resampled, never truncated, to fit);  family : force one family.
+    (objects are resampled, never truncated, to fit);  family : force one family;
+    shares : the count buckets' weights (complexity.draw_target), the paper's by default.
     """
     object_rng, point_rng = np.random.default_rng(seed).spawn(2)
-    name, assembly, tokens, rank = make_object(object_rng, max_primitives, family)
+    name, assembly, tokens, rank = make_object(object_rng, max_primitives, family, shares)
     points, normals, owner = augmented_points(assembly, n_points, point_rng)
     return Sample(tokens, points, normals, rank[owner], name)
