@@ -52,8 +52,7 @@ class CorpusBatches(torch.utils.data.IterableDataset):
     def __init__(self, data_seed, batch_size, n_points, n_latents, max_primitives, start=0, stride=1, pool=8,
                  shares=None):
         super().__init__()
-        self.shares = shares
-        self.data_seed, self.batch_size = data_seed, batch_size
+        self.data_seed, self.batch_size, self.shares = data_seed, batch_size, shares
         self.n_points, self.n_latents, self.max_primitives = n_points, n_latents, max_primitives
         self.start, self.stride, self.pool = start, stride, pool
 

@@ -60,6 +60,8 @@ def parse_args(argv=None):
     for f in fields(ModelConfig):  # model size flags, e.g. --width 192 --depth 6
         ap.add_argument("--" + f.name.replace("_", "-"), type=type(f.default), default=f.default)
     args = ap.parse_args(argv)
+    if args.count_shares and (min(args.count_shares) < 0 or sum(args.count_shares) <= 0):
+        ap.error("--count-shares takes three weights >= 0, not all 0")  # else a loader worker's traceback
     if args.reencode and not args.init_from:
         ap.error("--reencode changes a trained model's encoder counts: it needs --init-from "
                  "(a new model takes --n-points and --n-latents)")
