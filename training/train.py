@@ -20,6 +20,7 @@ import numpy as np
 import torch
 import torch.distributed as dist
 
+from training.corpus.complexity import COUNT_BUCKETS, check_shares
 from training.data import CorpusBatches, collate, jitter_history, validation_samples
 from training.export import import_weights
 from training.loss import PrimitiveLoss
@@ -42,8 +43,9 @@ def parse_args(argv=None):
     ap.add_argument("--history-noise", type=float, default=0.0,
                     help="share of the primitives so far the trunk reads jittered (data.jitter_history; 0 = exact)")
     ap.add_argument("--count-shares", type=float, nargs=3, metavar=("FEW", "SOME", "MANY"), default=None,
-                    help="weights of the 1-23, 24-48 and 49-144 primitive buckets in the training stream "
-                         "(default the paper's 0.62 0.185 0.195; validation keeps the paper's)")
+                    help="weights of the " + ", ".join(f"{lo}-{hi}" for lo, hi, _ in COUNT_BUCKETS)
+                         + " primitive buckets in the training stream (default the paper's "
+                         + " ".join(f"{p:g}" for _, _, p in COUNT_BUCKETS) + "; validation keeps the paper's)")
     ap.add_argument("--workers", type=int, default=1, help="data loader processes per training process")
     ap.add_argument("--val-every", type=int, default=250)
     ap.add_argument("--val-count", type=int, default=64)
@@ -60,8 +62,11 @@ def parse_args(argv=None):
     for f in fields(ModelConfig):  # model size flags, e.g. --width 192 --depth 6
         ap.add_argument("--" + f.name.replace("_", "-"), type=type(f.default), default=f.default)
     args = ap.parse_args(argv)
-    if args.count_shares and (min(args.count_shares) < 0 or sum(args.count_shares) <= 0):
-        ap.error("--count-shares takes three weights >= 0, not all 0")  # else a loader worker's traceback
+    if args.count_shares:
+        try:  # here, not as a loader worker's traceback
+            check_shares(args.count_shares)
+        except ValueError as exc:
+            ap.error(f"--count-shares: {exc}")
     if args.reencode and not args.init_from:
         ap.error("--reencode changes a trained model's encoder counts: it needs --init-from "
                  "(a new model takes --n-points and --n-latents)")

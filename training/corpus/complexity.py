@@ -42,15 +42,21 @@ def bucket_of(count):
     raise ValueError(f"{count} primitives is outside 1..{MAX_PRIMITIVES}")
 
 
+def check_shares(shares):
+    """``shares`` as a list of one weight >= 0 per COUNT_BUCKETS entry, not all 0, or ValueError."""
+    weights = list(shares)
+    if len(weights) != len(COUNT_BUCKETS) or min(weights) < 0 or sum(weights) <= 0:
+        raise ValueError(f"shares must be {len(COUNT_BUCKETS)} weights >= 0, not all 0; got {shares!r}")
+    return weights
+
+
 def draw_target(rng, max_primitives=MAX_PRIMITIVES, shares=None):
     """A primitive count from the paper's distribution, restricted to <= max_primitives.
 
     shares : optional weight of each of COUNT_BUCKETS instead of the paper's (a run that
         dwells on objects of many parts); the shape within a bucket stays the same
     """
-    weights = [p for _, _, p in COUNT_BUCKETS] if shares is None else list(shares)
-    if len(weights) != len(COUNT_BUCKETS) or min(weights) < 0 or sum(weights) <= 0:
-        raise ValueError(f"shares must be {len(COUNT_BUCKETS)} weights >= 0, not all 0; got {shares!r}")
+    weights = [p for _, _, p in COUNT_BUCKETS] if shares is None else check_shares(shares)
     probs = np.array([w if lo <= max_primitives else 0.0 for (lo, _, _), w in zip(COUNT_BUCKETS, weights)])
     b = int(rng.choice(len(COUNT_BUCKETS), p=probs / probs.sum()))
     counts, w = _SHAPES[b]
