@@ -18,7 +18,7 @@ def comb(teeth=6):
 
 def test_the_middle_is_the_refinement_price_and_detail_lowers_it():
     assert Settings(detail=0.5).primitive_cost() == pytest.approx(PRIMITIVE_COST)
-    # The default sits above the middle: every score was better there on the tuning objects (README, Results)
+    # The default sits above the middle: every score was better there on the tuning objects (docs/experiments.md, Detail)
     assert Settings().detail == 0.75
     assert Settings().primitive_cost() == pytest.approx(PRIMITIVE_COST / np.sqrt(10))
     costs = [Settings(detail=d).primitive_cost() for d in (0.0, 0.25, 0.5, 0.75, 1.0)]
