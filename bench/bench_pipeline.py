@@ -5,12 +5,18 @@
     .venv/bin/python bench/bench_pipeline.py --count 4 --weights /tmp/w --out /tmp/report
     .venv/bin/python bench/bench_pipeline.py --count 200 --images 24 --out reports/benchmark_synthetic
     .venv/bin/python bench/bench_pipeline.py --count 160 --first-seed 10700000 --quality best --no-images
+    .venv/bin/python bench/bench_pipeline.py --count 160 --first-seed 10700000 --decoder truth --no-images
 
 Methods, each scored in the model frame with metrics.score (DESIGN_NOTES section 2):
 
     model      the pipeline with refinement, symmetry and snapping off
     refined    the same decoded tokens, then the pipeline's own post-processing
     box        one oriented bounding box of the reference points (the floor)
+
+``--decoder truth`` (synthetic objects only) puts a perfect decoder in the model's place: the
+object's own primitives, as the tokenizer quantizes them, are the decoded answer that
+post-processing starts from.  "model" is then the truth itself and "refined" what the
+pipeline makes of it: how far the post-processing would let a better-trained decoder go.
 
 Synthetic objects come from ``training.corpus.make_sample`` with seeds >= 10_500_000
 (never used for training; ``--first-seed 10700000`` gives the tuning objects, on which
@@ -90,13 +96,16 @@ def oriented_box(points):
     return Assembly([0], [t], [r], [s])
 
 
-def run_methods(vertices, faces, settings, model, points_ref, details=None):
+def run_methods(vertices, faces, settings, model, points_ref, details=None, decoded=None):
     """-> (the model-only pipeline.Result, {method: (assembly, seconds)}); ``details`` receives
-    post-processing's info (postprocess_stage)."""
+    post-processing's info (postprocess_stage); ``decoded`` (model frame), when given, replaces
+    the model's answer (``--decoder truth``)."""
     fast = pipeline.Settings(**{**vars(settings), "refine": False, "symmetry": False, "snap": False})
     t = time.perf_counter()
     res = pipeline.abstract_mesh(vertices, faces, fast, model)
     t_model = time.perf_counter() - t
+    if decoded is not None:
+        res.normalized = decoded
     timings = {}
     t = time.perf_counter()
     refined = pipeline.postprocess_stage(res.normalized.copy(), res.points, res.normals, settings, timings, details)
@@ -203,13 +212,16 @@ def evaluate(item, args, draw=True):
     tp = tl = None
     if truth is not None:
         tp, _, tl = sample_union_surface(truth.transformed(M), metrics.N_SAMPLES, args.seed)
-    res, results = run_methods(v, f, settings, model, ref)
+    details = {}
+    res, results = run_methods(v, f, settings, model, ref, details,
+                               decoded=truth.transformed(M) if args.decoder == "truth" else None)
     by_method = {}
     for m, (a, sec) in results.items():
         by_method[m] = {**scores(a, ref, tp, tl, args.seed), "primitives": len(a), "seconds": sec}
         if truth is not None:  # the issue's target: a count within 30% of the truth
             by_method[m]["count_within_30"] = count_within_30(len(a), len(truth))
             by_method[m]["true_primitives"] = len(truth)
+    by_method["refined"]["source"] = details.get("source")  # which answer post-processing kept
     print(name, " ".join(f"{m}: CD {r['chamfer']:.4f} IoU {r['voxel_iou']:.3f} n={r['primitives']} "
                          f"{r['seconds']:.1f}s" for m, r in by_method.items()), flush=True)
     if draw:
@@ -236,15 +248,21 @@ def main(argv=None):
     ap.add_argument("--detail", type=float, default=pipeline.Settings.detail, help="refinement's Detail setting")
     ap.add_argument("--quality", choices=pipeline.QUALITY_MODES, default=pipeline.Settings.quality,
                     help="decoding: fast, or best of several candidates per step")
+    ap.add_argument("--decoder", choices=("model", "truth"), default="model",
+                    help="truth: start post-processing from the true primitives (a perfect decoder; synthetic only)")
     ap.add_argument("--images", type=int, help="pictures of the first N inputs only (default: all)")
     ap.add_argument("--no-images", action="store_true", help="no pictures (as --images 0)")
     ap.add_argument("--jobs", type=int, default=1, help="inputs scored in parallel processes (times are per process)")
     args = ap.parse_args(argv)
+    if args.decoder == "truth" and args.meshes:
+        ap.error("--decoder truth needs synthetic objects (their true primitives), not --meshes")
     settings = pipeline.Settings(n_points=args.points, seed=args.seed, detail=args.detail, quality=args.quality)
     os.makedirs(os.path.join(args.out, "images"), exist_ok=True)
     inputs = list(mesh_inputs(args.meshes) if args.meshes else synthetic_inputs(args.count, args.first_seed))
     source = f"meshes in `{args.meshes}`" if args.meshes else \
         f"{args.count} synthetic objects (training.corpus.make_sample, seeds {args.first_seed}..)"
+    if args.decoder == "truth":
+        source += "; decoder: the true primitives (a perfect decoder), so 'model' is the truth itself"
     keys = SHAPE_KEYS if args.meshes else SHAPE_KEYS + SEG_KEYS
     if args.jobs > 1:
         os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # one core per process, fair timings

@@ -1,0 +1,29 @@
+"""bench_pipeline's perfect decoder (--decoder truth): post-processing starts from the true parts."""
+import json
+import os
+import sys
+
+import pytest
+
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "bench"))
+import bench_pipeline  # noqa: E402
+
+
+def test_a_perfect_decoder_is_the_truth_and_refinement_starts_from_it(tmp_path):
+    # one tuning object (a humanoid of 8 parts): the 'model' row is the truth itself
+    bench_pipeline.main(["--count", "1", "--first-seed", "10700003", "--decoder", "truth", "--no-images",
+                         "--out", str(tmp_path)])
+    (row,) = json.loads((tmp_path / "results.json").read_text()).values()
+    truth = row["model"]
+    assert truth["primitives"] == truth["true_primitives"] == 8
+    assert truth["rand_index"] > 0.97 and truth["segmentation_covering"] > 0.95
+    assert truth["chamfer"] < 0.025  # the sampling floor: the answer is exact
+    refined = row["refined"]
+    assert refined["count_within_30"] == 1.0 and refined["rand_index"] > 0.95
+    assert "a perfect decoder" in (tmp_path / "README.md").read_text()
+
+
+def test_a_perfect_decoder_needs_objects_whose_truth_is_known(capsys):
+    with pytest.raises(SystemExit):
+        bench_pipeline.main(["--meshes", "examples", "--decoder", "truth"])
+    assert "--decoder truth needs synthetic objects" in capsys.readouterr().err
