@@ -4,13 +4,14 @@
     .venv/bin/python bench/bench_choice.py --count 60 --weights runs/candidate_7
     .venv/bin/python bench/bench_choice.py --count 160 --jobs 2 --json /tmp/choice.json   # every answer's rows
 
-Post-processing builds up to four answers (postprocess.py: the decoded one refined, the same
-completed, one from the points alone, one from the boards) and keeps the one with the least
-score + cost x count + gap.  For synthetic objects (their true primitives known) this prints,
-per answer, how often it is kept and its mean scores, then the kept answer against two
-oracles that see the truth: the answer with the best Chamfer and the one with the best
-segmentation covering.  When the kept answer is close to the oracles, a better choice cannot
-help: only better answers can (a better model, or a better geometric pass).
+Post-processing builds up to five answers (postprocess.py: the decoded one refined, the same
+completed, one from the points alone, one from the boards, the decoded parts kept whole) and
+keeps the one with the least score + cost x count + gap (the whole answer at a lower price).
+For synthetic objects (their true primitives known) this prints, per answer, how often it
+is kept and its mean scores, then the kept answer against two oracles that see the truth:
+the answer with the best Chamfer and the one with the best segmentation covering.  When the
+kept answer is close to the oracles, a better choice cannot help: only better answers can (a
+better model, or a better geometric pass).
 
 Objects default to the tuning seeds (10,700,000+), where weights and settings are chosen.
 """
@@ -74,7 +75,7 @@ def summary(results):
 
     kept = collections.Counter(source for _, source, _ in results)
     print(f"\n{len(results)} objects; answers kept: " + ", ".join(f"{s} {n}" for s, n in kept.most_common()))
-    for source in ("decoded", "completed", "scratch", "boards"):
+    for source in ("decoded", "completed", "scratch", "boards", "whole"):
         rs = [rows[source] for _, _, rows in results if source in rows]
         if rs:
             line(f"{source} ({len(rs)} built)", rs)

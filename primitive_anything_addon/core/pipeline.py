@@ -95,6 +95,12 @@ class Settings:
 
         return PRIMITIVE_COST * DETAIL_SPAN ** (1 - 2 * self.detail)
 
+    def whole_cost(self):
+        """The same for the decoder's own parts kept whole (postprocess step 8): 10^detail times
+        cheaper, so that at Detail 0 they pay the full price (a few big blocks still win) and at
+        1 a tenth of it; the structure a right decoder finds then survives refinement."""
+        return self.primitive_cost() * DETAIL_SPAN ** (-self.detail)
+
     def decode_options(self, attempt=0):
         """Options for one attempt: the first as set; later ones sampled, each with its own seed."""
         greedy = self.temperature <= 0
@@ -243,7 +249,8 @@ def postprocess_stage(assembly, points, normals, settings, timings, details=None
         assembly, info = postprocess(assembly, points, normals, refine=settings.refine and settings.refine_strength > 0,
                                      symmetry=settings.symmetry, snap=settings.snap, complete=settings.complete,
                                      strength=settings.refine_strength, max_primitives=settings.max_primitives,
-                                     seed=settings.seed, measure=False, cost=settings.primitive_cost())
+                                     seed=settings.seed, measure=False, cost=settings.primitive_cost(),
+                                     whole_cost=settings.whole_cost())
         if details is not None:
             details.update(info)
     timings["refine"] = time.perf_counter() - t

@@ -26,7 +26,15 @@
 7. ``snap_contacts`` closes the small gaps quantization leaves, mirror pairs kept exact.
    With completion the answers are all snapped, the one with the least
    score + ``cost`` * count + ``FARTHEST_WEIGHT`` * largest gap kept (each primitive must
-   pay for itself).
+   pay for itself);
+8. last, the decoder's own parts, refined with no pruning or merging (``WHOLE``; when a plane
+   is used, only if they are already in mirror pairs), compete with that choice at
+   ``whole_cost`` per primitive, less than ``cost``: when the decoder is right its parts are
+   the structure a person would block out (a fridge's doors, an aeroplane's wings, fin and engines),
+   which the full price would merge into the few boxes the surface alone asks for; when it
+   is wrong its misplaced parts fit worse than what refinement builds, and lose.
+   (Given the true parts as its decoded answer, the pipeline keeps the count within 30% of
+   the truth on 66% of the tuning objects with this step and on 48% without it.)
 """
 from __future__ import annotations
 
@@ -52,11 +60,12 @@ SCRATCH = True  # let an abstraction built from the points alone compete (with c
 BOARDS = True  # ... and one seeded with a box per flat panel (boards.py; with completion)
 SWITCH = True  # let refined primitives change kind (kinds.py), before completion and after the choice
 FUSE = True  # fuse two pieces of one part in every answer (fuse.py), before snapping
+WHOLE = True  # let the decoded parts, kept whole, compete last at ``whole_cost`` (step 8; with completion)
 
 
 def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmetry=True, snap=True,
                 complete=True, strength=1.0, snap_tolerance=SNAP_TOLERANCE, prune=True, merge=True,
-                max_primitives=MAX_PRIMITIVES, seed=0, measure=True, cost=PRIMITIVE_COST):
+                max_primitives=MAX_PRIMITIVES, seed=0, measure=True, cost=PRIMITIVE_COST, whole_cost=None):
     """Refine, symmetrize, complete and snap a decoded assembly (model frame).
 
     points, normals : (m, 3) the input's outer-surface samples (normals may be None)
@@ -67,6 +76,7 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
         rest is NaN
     cost : what one primitive is worth in score units (at strength 1): pruning, merging and
         completion minimize score + cost * count
+    whole_cost : the same for the decoded parts kept whole (step 8; default ``cost``)
     returns (Assembly, info) with info = {"mirror": plane dict or None, "score": (before,
     after), "primitives": (before, after), "completed": primitives completion added (net),
     "source": which answer was kept, "worth": {source: what the choice minimized},
@@ -130,8 +140,25 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
             s, far = judge(b, sample, seed)
             if s + cost * strength * len(b) + FARTHEST_WEIGHT * far <= worth[pick]:
                 a, after = b, s
+                worth[pick] = s + cost * strength * len(b) + FARTHEST_WEIGHT * far
+    source = sources[pick]
+    if WHOLE and complete and refine and len(points) and strength > 0 and 0 < len(assembly) <= max_primitives \
+            and len(options) > 1:
+        # With a plane the parts are paired up about it (Symmetry's promise holds), and only an
+        # answer already in pairs competes: mirror images added to the decoder's parts are not
+        # its parts (on the tuning objects they cost SC 0.002)
+        whole = refine_assembly(canonicalize(assembly), points, normals, strength, seed, prune=False, merge=False,
+                                cost=cost, mirror=plane)
+        whole = snap_contacts(whole, snap_tolerance, mirror=plane) if snap and len(whole) else whole
+        if len(whole) == len(assembly):
+            s, far = judge(whole, sample, seed)
+            options.append(whole), sources.append("whole")
+            price = cost if whole_cost is None else whole_cost
+            worth.append(s + price * strength * len(whole) + FARTHEST_WEIGHT * far)
+            if worth[-1] < worth[pick]:
+                a, after, source = whole, s, "whole"
     info = {"mirror": None if plane is None else plane.to_dict(), "score": (before, after),
-            "primitives": (len(assembly), len(a)), "completed": len(a) - len(options[0]), "source": sources[pick],
+            "primitives": (len(assembly), len(a)), "completed": len(a) - len(options[0]), "source": source,
             "worth": dict(zip(sources, worth)), "options": dict(zip(sources, options))}
     return a, info
 
