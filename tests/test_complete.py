@@ -254,6 +254,7 @@ def test_an_answer_from_the_points_alone_competes(monkeypatch):
     import primitive_anything_addon.core.postprocess as pp
 
     monkeypatch.setattr(pp, "BOARDS", False)  # the board answer has its own tests (test_boards.py)
+    monkeypatch.setattr(pp, "WHOLE", False)  # ... and so has the decoded one kept whole (test_whole.py)
     truth = table()
     pts, nrm = cloud(truth)
     ref = cloud(truth, 4000, 8)[0]
