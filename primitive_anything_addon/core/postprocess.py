@@ -85,7 +85,7 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
     points = np.asarray(points, dtype=np.float64)
     nan = float("nan")
     before = score(assembly, points, seed) if measure and len(assembly) and len(points) else nan
-    a = canonicalize(assembly)
+    a = decoded = canonicalize(assembly)
     plane = detect_mirror(points, normals, seed=seed) if symmetry and len(points) else None
     if refine and len(points):
         a = refine_assembly(a, points, normals, strength, seed, prune, merge, cost=cost)
@@ -138,16 +138,16 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
         if switched:
             b = snap_contacts(b, snap_tolerance, mirror=plane) if snap else b
             s, far = judge(b, sample, seed)
-            if s + cost * strength * len(b) + FARTHEST_WEIGHT * far <= worth[pick]:
-                a, after = b, s
-                worth[pick] = s + cost * strength * len(b) + FARTHEST_WEIGHT * far
+            w = s + cost * strength * len(b) + FARTHEST_WEIGHT * far
+            if w <= worth[pick]:
+                a, after, worth[pick] = b, s, w
     source = sources[pick]
     if WHOLE and complete and refine and len(points) and strength > 0 and 0 < len(assembly) <= max_primitives \
             and len(options) > 1:
         # With a plane the parts are paired up about it (Symmetry's promise holds), and only an
         # answer already in pairs competes: mirror images added to the decoder's parts are not
         # its parts (on the tuning objects they cost SC 0.002)
-        whole = refine_assembly(canonicalize(assembly), points, normals, strength, seed, prune=False, merge=False,
+        whole = refine_assembly(decoded, points, normals, strength, seed, prune=False, merge=False,
                                 cost=cost, mirror=plane)
         whole = snap_contacts(whole, snap_tolerance, mirror=plane) if snap and len(whole) else whole
         if len(whole) == len(assembly):
