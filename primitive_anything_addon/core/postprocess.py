@@ -48,7 +48,7 @@ from .fit import score, score_and_gap
 from .fuse import fuse
 from .kinds import switch_kinds
 from .primitives import Assembly
-from .refine import PRIMITIVE_COST, subsample
+from .refine import PRIMITIVE_COST, SCALE_RANGE, subsample
 from .refine import refine as refine_assembly
 from .snapping import TOLERANCE as SNAP_TOLERANCE
 from .snapping import snap_contacts
@@ -142,11 +142,12 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
             if w <= worth[pick]:
                 a, after, worth[pick] = b, s, w
     source = sources[pick]
+    # With a plane the parts are refined in their mirror pairs (Symmetry's promise holds), and
+    # only an answer already in pairs competes: mirror images added to the decoder's parts are
+    # not its parts (on the tuning objects they cost SC 0.002).  Checked before refining, which
+    # would otherwise be spent on about half the symmetric inputs for nothing.
     if WHOLE and complete and refine and len(points) and strength > 0 and 0 < len(assembly) <= max_primitives \
-            and len(options) > 1:
-        # With a plane the parts are paired up about it (Symmetry's promise holds), and only an
-        # answer already in pairs competes: mirror images added to the decoder's parts are not
-        # its parts (on the tuning objects they cost SC 0.002)
+            and len(options) > 1 and (plane is None or _in_pairs(decoded, plane)):
         whole = refine_assembly(decoded, points, normals, strength, seed, prune=False, merge=False,
                                 cost=cost, mirror=plane)
         whole = snap_contacts(whole, snap_tolerance, mirror=plane) if snap and len(whole) else whole
@@ -180,6 +181,14 @@ def from_boards(points, normals, plane=None, *, strength=1.0, seed=0, prune=True
     a, _ = complete_assembly(a, points, normals, mirror=plane, max_primitives=max_primitives, seed=seed,
                              cost=cost * strength)
     return a
+
+
+def _in_pairs(a, plane):
+    """Whether refine(mirror=plane) keeps ``a``'s count: its symmetrizing (after the same scale
+    clip) adds no mirror image."""
+    clipped = a.copy()
+    clipped.scale = np.clip(clipped.scale, *SCALE_RANGE)
+    return len(symmetrize(clipped, plane)) == len(a)
 
 
 def _symmetric(a, plane, points, normals, strength, seed, max_primitives, polish=True):
