@@ -205,7 +205,8 @@ def evaluate(item, args, draw=True):
 
     name, v, f, truth = item
     model = load_model(args.weights)  # cached per process
-    settings = pipeline.Settings(n_points=args.points, seed=args.seed, detail=args.detail, quality=args.quality)
+    settings = pipeline.Settings(n_points=args.points, seed=args.seed, detail=args.detail, quality=args.quality,
+                                attempts=args.attempts)
     v, f, M = pipeline.prepare_mesh(v, f)
     vm = normalize.apply(M, v)
     ref, ref_normals = metrics.visible_surface_points(vm, f, metrics.N_SAMPLES, seed=args.seed)
@@ -248,6 +249,7 @@ def main(argv=None):
     ap.add_argument("--detail", type=float, default=pipeline.Settings.detail, help="refinement's Detail setting")
     ap.add_argument("--quality", choices=pipeline.QUALITY_MODES, default=pipeline.Settings.quality,
                     help="decoding: fast, or best of several candidates per step")
+    ap.add_argument("--attempts", type=int, default=pipeline.Settings.attempts, help="whole answers decoded, the best-fitting kept")
     ap.add_argument("--decoder", choices=("model", "truth"), default="model",
                     help="truth: start post-processing from the true primitives (a perfect decoder; synthetic only)")
     ap.add_argument("--images", type=int, help="pictures of the first N inputs only (default: all)")
@@ -256,7 +258,8 @@ def main(argv=None):
     args = ap.parse_args(argv)
     if args.decoder == "truth" and args.meshes:
         ap.error("--decoder truth needs synthetic objects (their true primitives), not --meshes")
-    settings = pipeline.Settings(n_points=args.points, seed=args.seed, detail=args.detail, quality=args.quality)
+    settings = pipeline.Settings(n_points=args.points, seed=args.seed, detail=args.detail, quality=args.quality,
+                                attempts=args.attempts)
     os.makedirs(os.path.join(args.out, "images"), exist_ok=True)
     inputs = list(mesh_inputs(args.meshes) if args.meshes else synthetic_inputs(args.count, args.first_seed))
     source = f"meshes in `{args.meshes}`" if args.meshes else \

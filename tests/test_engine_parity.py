@@ -68,6 +68,24 @@ def test_cached_equals_uncached(tiny):
         np.testing.assert_array_equal(a, b)
 
 
+def test_answers_side_by_side_equal_answers_alone(tiny):
+    """generate_many: each answer is the one its options give alone, and the uncached reference's,
+    however the answers end (EOS, their own maximum, the candidates mode) and in any order."""
+    _, np_model, _ = tiny
+    p, q = cloud(8)
+    options = [DecodeOptions(), DecodeOptions(temperature=1.2, top_p=0.95, seed=1),
+               DecodeOptions(temperature=1.0, top_k=5, seed=2, max_primitives=3),
+               DecodeOptions(temperature=0.9, seed=4, candidates=3, max_primitives=7),
+               DecodeOptions(temperature=1.5, seed=5, min_primitives=4), DecodeOptions(max_primitives=0)]
+    many = np_model.generate_many(p, q, options)
+    assert len({len(a) for a in many}) >= 4  # they end at different steps, so the batch narrows
+    for got, o in zip(many, options):
+        np.testing.assert_array_equal(got, np_model.generate(p, q, o, use_cache=False))
+    backwards = np_model.generate_many(p, q, options[::-1])[::-1]
+    for a, b in zip(many, backwards):
+        np.testing.assert_array_equal(a, b)
+
+
 def test_sampling_is_seeded(tiny):
     _, np_model, _ = tiny
     p, q = cloud(6)

@@ -59,10 +59,20 @@ def filter_top_p(logits, p):
 
 def choose(logits, temperature, top_k, top_p, rng):
     """Pick one bin per row of ``logits`` (…, n_bins) -> (…,) int."""
+    return choose_each(logits[None], temperature, top_k, top_p, [rng])[0]
+
+
+def choose_each(logits, temperature, top_k, top_p, rngs):
+    """``choose`` for several sequences at once, each drawing from its own random stream.
+
+    logits (m, …, n_bins), rngs m generators -> (m, …) int.  Sequence i gets exactly what
+    choose(logits[i], …, rngs[i]) gives: the filters work row by row, and each stream draws
+    the same numbers in the same shape.
+    """
     if temperature <= 0:
         return np.argmax(logits, axis=-1)
     z = filter_top_p(filter_top_k(logits / temperature, top_k), top_p)
     probs = softmax(z)
-    u = rng.random(probs.shape[:-1] + (1,))
+    u = np.stack([rng.random(probs.shape[1:-1] + (1,)) for rng in rngs])
     idx = (np.cumsum(probs, axis=-1) < u).sum(-1)
     return np.minimum(idx, logits.shape[-1] - 1)

@@ -8,12 +8,12 @@ from __future__ import annotations
 
 import json
 import os
-from dataclasses import dataclass
+from dataclasses import replace
 
 import numpy as np
 
 from . import tokenizer as tok
-from .decoding import DecodeOptions, choose
+from .decoding import DecodeOptions, choose_each
 from .primitives import Assembly
 from .sampling import sample_primitives
 
@@ -37,8 +37,20 @@ def layer_norm(x, p):
     return (x - mu) / np.sqrt(var + LN_EPS) * p["weight"] + p["bias"]
 
 
+THIN = 8  # rows up to which a product runs as weight @ x.T (see linear)
+
+
 def linear(x, p):
-    return x @ p["wt"] + p["bias"]
+    """x (..., in) -> (..., out) with p["weight"] (out, in), torch's layout.
+
+    One 2-D product (a stacked matmul would call BLAS once per leading index).  A decoding step
+    has one to four rows; NumPy's OpenBLAS multiplies those several times faster as weight @ x.T
+    than as x @ weight.T (about 47 against 78 us for four rows of a 192 -> 768 layer, measured).
+    """
+    x2 = x.reshape(-1, x.shape[-1])
+    w = p["weight"]
+    y = (w @ x2.T).T if len(x2) <= THIN else x2 @ w.T
+    return (y + p["bias"]).reshape(*x.shape[:-1], w.shape[0])
 
 
 def mlp(x, p):
@@ -46,8 +58,8 @@ def mlp(x, p):
 
 
 def attention(q, k, v, mask=None):
-    """q (nh, T, hs), k/v (nh, S, hs), mask (T, S) bool True = may attend -> (nh, T, hs)."""
-    w = q @ k.transpose(0, 2, 1) / np.sqrt(q.shape[-1])
+    """q (..., nh, T, hs), k/v (..., nh, S, hs), mask (T, S) bool True = may attend -> (..., nh, T, hs)."""
+    w = q @ k.swapaxes(-1, -2) / np.sqrt(q.shape[-1])
     if mask is not None:
         w = np.where(mask, w, -np.inf)
     w = np.exp(w - w.max(-1, keepdims=True))
@@ -61,27 +73,41 @@ def fourier_features(xyz, n_freq):
 
 
 def _nest(flat):
-    """{'a.b.weight': arr} -> {'a': {'b': {'weight': arr}}}; Linear weights pre-transposed as 'wt'."""
+    """{'a.b.weight': arr} -> {'a': {'b': {'weight': arr}}}, as float32."""
     root = {}
     for key, value in flat.items():
         node = root
         *path, leaf = key.split(".")
         for part in path:
             node = node.setdefault(part, {})
-        value = value.astype(np.float32)
-        if leaf == "weight" and value.ndim == 2 and not path[-1].startswith("emb_"):
-            node["wt"] = np.ascontiguousarray(value.T)
-        else:
-            node[leaf] = value
+        node[leaf] = np.ascontiguousarray(value, dtype=np.float32)
     return root
 
 
-@dataclass
 class Cache:
-    """Per-layer keys and values seen so far: lists of (nh, S, hs)."""
+    """Keys and values seen so far for a batch of sequences that advance together.
 
-    keys: list
-    values: list
+    Preallocated per layer as (batch, nh, capacity, hs), so a step writes one column instead of
+    copying the whole history; the first ``length`` positions are filled.
+    """
+
+    def __init__(self, depth, batch, heads, capacity, head_size):
+        shape = (batch, heads, capacity, head_size)
+        self.keys = [np.zeros(shape, np.float32) for _ in range(depth)]
+        self.values = [np.zeros(shape, np.float32) for _ in range(depth)]
+        self.length = 0
+
+    def extend(self, layer, k, v):
+        """Store k, v (batch or 1, nh, T, hs) after the filled positions -> all keys, values so far."""
+        end = self.length + k.shape[-2]
+        self.keys[layer][:, :, self.length : end] = k
+        self.values[layer][:, :, self.length : end] = v
+        return self.keys[layer][:, :, :end], self.values[layer][:, :, :end]
+
+    def keep(self, index):
+        """Only the sequences at ``index`` go on."""
+        self.keys = [k[index] for k in self.keys]
+        self.values = [v[index] for v in self.values]
 
 
 class Model:
@@ -97,27 +123,25 @@ class Model:
 
     # -- trunk -----------------------------------------------------------------------
     def _split_heads(self, x):
-        T = x.shape[0]
-        return x.reshape(T, self.heads, -1).transpose(1, 0, 2)  # (nh, T, hs)
+        """(..., T, C) -> (..., nh, T, hs)."""
+        return x.reshape(*x.shape[:-1], self.heads, -1).swapaxes(-3, -2)
 
     def _block(self, x, p, cache, layer, mask):
         h = layer_norm(x, p["ln1"])
         q, k, v = np.split(linear(h, p["attn"]["qkv"]), 3, axis=-1)
         q, k, v = self._split_heads(q), self._split_heads(k), self._split_heads(v)
         if cache is not None:
-            if layer < len(cache.keys):
-                k = np.concatenate([cache.keys[layer], k], axis=1)
-                v = np.concatenate([cache.values[layer], v], axis=1)
-                cache.keys[layer], cache.values[layer] = k, v
-            else:
-                cache.keys.append(k), cache.values.append(v)
-        y = attention(q, k, v, mask).transpose(1, 0, 2).reshape(x.shape)
+            k, v = cache.extend(layer, k, v)
+        y = attention(q, k, v, mask).swapaxes(-3, -2).reshape(x.shape)
         x = x + linear(y, p["attn"]["proj"])
         return x + mlp(layer_norm(x, p["ln2"]), p["mlp"])
 
     def _trunk(self, x, cache, mask):
+        """x (..., T, C) -> (..., T, C); with a cache, x follows the positions it holds."""
         for i in range(self.depth):
             x = self._block(x, self.p["blocks"][str(i)], cache, i, mask)
+        if cache is not None:
+            cache.length += x.shape[-2]
         return layer_norm(x, self.p["ln_f"])
 
     # -- encoder and embeddings ----------------------------------------------------------
@@ -138,15 +162,19 @@ class Model:
         e = self.p["embed"]
         ax = np.arange(3)
         e_c = e["emb_class"]["weight"][rows[:, 0]]
-        e_t = e["emb_t"]["weight"][rows[:, 1:4] + ax * tok.N_TRANSLATION].reshape(len(rows), -1)
-        e_r = e["emb_r"]["weight"][rows[:, 4:7] + ax * tok.N_ROTATION].reshape(len(rows), -1)
-        e_s = e["emb_s"]["weight"][rows[:, 7:10] + ax * tok.N_SCALE].reshape(len(rows), -1)
+        n = len(rows)  # may be 0: the uncached decoder's first step
+        e_t = e["emb_t"]["weight"][rows[:, 1:4] + ax * tok.N_TRANSLATION].reshape(n, 3 * e["emb_t"]["weight"].shape[1])
+        e_r = e["emb_r"]["weight"][rows[:, 4:7] + ax * tok.N_ROTATION].reshape(n, 3 * e["emb_r"]["weight"].shape[1])
+        e_s = e["emb_s"]["weight"][rows[:, 7:10] + ax * tok.N_SCALE].reshape(n, 3 * e["emb_s"]["weight"].shape[1])
         return e_c, e_t, e_r, e_s
+
+    def _embed(self, rows):
+        """Token vectors for rows (n, 10), before their positions are added -> (n, C)."""
+        return linear(np.concatenate(self._parts(rows), -1), self.p["prim_in"])
 
     def _token(self, rows, start):
         """Token vectors for rows placed at primitive positions start+1, start+2, ..."""
-        x = linear(np.concatenate(self._parts(rows), -1), self.p["prim_in"])
-        return x + self.p["pos"][start + 1 : start + 1 + len(rows)]
+        return self._embed(rows) + self.p["pos"][start + 1 : start + 1 + len(rows)]
 
     def _prefix_tokens(self, points, normals):
         """The latent tokens followed by <SOS>: (L + 1, C)."""
@@ -158,9 +186,6 @@ class Model:
         i = np.arange(T)
         return (i[None, :] <= i[:, None]) | (i[None, :] < self.n_latents)
 
-    def _prefix(self, points, normals, cache):
-        x = self._prefix_tokens(points, normals)
-        return self._trunk(x, cache, self._mask(len(x)))[-1]
 
     # -- heads -------------------------------------------------------------------------
     def eos_probability(self, f):
@@ -193,47 +218,103 @@ class Model:
 
     def sample_row(self, f, options, rng, temperature=None):
         """One primitive from feature f (C,) through the cascaded heads -> (10,) int."""
-        temp = options.temperature if temperature is None else temperature
-        pick = lambda logits: choose(logits, temp, options.top_k, options.top_p, rng)
-        row = np.zeros((1, 10), dtype=np.int64)
-        f = f[None]
-        row[0, 0] = pick(mlp(f, self.p["head_class"]))[0]
-        e_c, _, _, _ = self._parts(row)
-        row[0, 1:4] = pick(mlp(np.concatenate([f, e_c], -1), self.p["head_t"]).reshape(3, -1))
-        _, e_t, _, _ = self._parts(row)
-        row[0, 4:7] = pick(mlp(np.concatenate([f, e_c, e_t], -1), self.p["head_r"]).reshape(3, -1))
-        _, _, e_r, _ = self._parts(row)
-        row[0, 7:10] = pick(mlp(np.concatenate([f, e_c, e_t, e_r], -1), self.p["head_s"]).reshape(3, -1))
-        return row[0]
+        if temperature is not None:
+            options = replace(options, temperature=temperature)
+        return self._sample_rows(f[None], [options], [rng])[0]
+
+    def _sample_rows(self, f, options, rngs):
+        """One primitive per sequence from features f (A, C) -> (A, 10) int.
+
+        The heads run once for all; each sequence draws with its own options and random stream,
+        in the order a lone sequence would: class, then translation, rotation, scale.
+        """
+        A = len(f)
+        rows = np.zeros((A, 10), dtype=np.int64)
+
+        groups = {}  # sequences with the same filters are filtered together
+        for b, o in enumerate(options):
+            groups.setdefault((o.temperature, o.top_k, o.top_p), []).append(b)
+
+        def pick(logits, columns):  # logits (A, k, bins) for the k attributes in columns
+            for (temperature, top_k, top_p), members in groups.items():
+                rows[members, columns] = choose_each(logits[members], temperature, top_k, top_p,
+                                                     [rngs[b] for b in members])
+
+        pick(mlp(f, self.p["head_class"])[:, None], slice(0, 1))
+        e_c, _, _, _ = self._parts(rows)
+        pick(mlp(np.concatenate([f, e_c], -1), self.p["head_t"]).reshape(A, 3, -1), slice(1, 4))
+        _, e_t, _, _ = self._parts(rows)
+        pick(mlp(np.concatenate([f, e_c, e_t], -1), self.p["head_r"]).reshape(A, 3, -1), slice(4, 7))
+        _, _, e_r, _ = self._parts(rows)
+        pick(mlp(np.concatenate([f, e_c, e_t, e_r], -1), self.p["head_s"]).reshape(A, 3, -1), slice(7, 10))
+        return rows
 
     # -- decoding ------------------------------------------------------------------------
     def generate(self, points, normals, options: DecodeOptions | None = None, use_cache=True):
         """Decode primitives for one point cloud in the model frame -> (n, 10) token rows.
 
         points, normals : (N, 3) with the first n_latents being farthest-point samples.
+        use_cache=False recomputes the whole sequence at every step: the slow reference that
+        the cached decoder is tested against.
         """
         options = options or DecodeOptions()
+        if use_cache:
+            return self.generate_many(points, normals, [options])[0]
         rng = np.random.default_rng(options.seed)
-        n_max = max(0, min(options.max_primitives, self.max_primitives))
-        cache = Cache([], []) if use_cache else None
-        f = self._prefix(points, normals, cache)
-        rows = []
         judge = _CoverageJudge(points, rng) if options.candidates > 1 else None
-        for j in range(n_max):
+        rows = []
+        for j in range(max(0, min(options.max_primitives, self.max_primitives))):
+            f = self.features(points, normals, np.array(rows, dtype=np.int64))[-1]
             if j >= options.min_primitives and self.eos_probability(f) > 0.5:
                 break
             row = self.sample_row(f, options, rng)
             if judge is not None:
                 row = judge.best_of(row, lambda: self.sample_row(f, options, rng, temperature=1.0), options.candidates)
             rows.append(row)
-            if j + 1 == n_max:
-                break
-            if use_cache:
-                x = self._token(row[None], j)
-                f = self._trunk(x, cache, None)[-1]
-            else:
-                f = self.features(points, normals, np.array(rows))[-1]
         return np.array(rows, dtype=np.int64).reshape(-1, 10)
+
+    def generate_many(self, points, normals, options):
+        """Several answers for one point cloud, decoded side by side -> a list of (n, 10) token rows.
+
+        Answer i is generate(points, normals, options[i]): each keeps its own options and random
+        stream.  They share the prefix (the encoder and the latent tokens through the trunk, the
+        same for all) and every step's weights: a step is one token per sequence, a product bound
+        by reading the weights, so four sequences cost little more than one.
+        """
+        options = [o or DecodeOptions() for o in options]
+        rngs = [np.random.default_rng(o.seed) for o in options]
+        n_max = [max(0, min(o.max_primitives, self.max_primitives)) for o in options]
+        judges = [_CoverageJudge(points, r) if o.candidates > 1 else None for o, r in zip(options, rngs)]
+        rows = [[] for _ in options]
+        x = self._prefix_tokens(points, normals)
+        cache = Cache(self.depth, 1, self.heads, len(x) + max(n_max, default=0), self.width // self.heads)
+        f = self._trunk(x[None], cache, self._mask(len(x)))[:, -1]
+        live = list(range(len(options)))  # the answer each batch row decodes
+        cache.keep(np.zeros(len(live), dtype=np.int64))
+        f = np.repeat(f, len(live), 0)
+        for j in range(max(n_max, default=0)):
+            eos = self.eos_probability(f)
+            go = [b for b, i in enumerate(live) if j < n_max[i] and not (j >= options[i].min_primitives and eos[b] > 0.5)]
+            if len(go) < len(live):
+                live, f = [live[b] for b in go], f[go]
+                cache.keep(go)
+            if not live:
+                break
+            new = self._sample_rows(f, [options[i] for i in live], [rngs[i] for i in live])
+            for b, i in enumerate(live):
+                if judges[i] is not None:
+                    again = lambda b=b, i=i: self.sample_row(f[b], options[i], rngs[i], temperature=1.0)  # noqa: E731
+                    new[b] = judges[i].best_of(new[b], again, options[i].candidates)
+                rows[i].append(new[b])
+            go = [b for b, i in enumerate(live) if len(rows[i]) < n_max[i]]  # the full ones need no next step
+            if len(go) < len(live):
+                live, new = [live[b] for b in go], new[go]
+                cache.keep(go)
+            if not live:
+                break
+            x = self._embed(new) + self.p["pos"][j + 1]
+            f = self._trunk(x[:, None], cache, None)[:, -1]
+        return [np.array(r, dtype=np.int64).reshape(-1, 10) for r in rows]
 
 
 class _CoverageJudge:
@@ -312,7 +393,7 @@ def _check_shapes(model: Model):
         raise ValueError(f"pos has shape {p['pos'].shape}")
     if len(p["blocks"]) != c["depth"]:
         raise ValueError(f"{len(p['blocks'])} blocks for depth {c['depth']}")
-    if p["head_s"]["proj"]["wt"].shape != (C, 3 * tok.N_SCALE):
+    if p["head_s"]["proj"]["weight"].shape != (3 * tok.N_SCALE, C):
         raise ValueError("scale head has the wrong shape")
     for flat in _leaves(p):
         if not np.all(np.isfinite(flat)):

@@ -218,19 +218,20 @@ def abstract_points(points, normals, settings: Settings | None = None, model=Non
 
 
 def best_attempt(model, points, normals, sub, settings):
-    """Decode settings.attempts answers from the samples ``sub``; keep the best-fitting one.
+    """Decode settings.attempts answers from the samples ``sub`` (side by side, one batch);
+    keep the best-fitting one.
 
     -> (tokens, assembly).  A weak model's greedy answer is often one sample away from a
     much better one; the fit score (fit.py) is cheap next to refinement and needs no truth.
     """
     from .fit import score
 
+    answers = model.generate_many(points[sub], normals[sub], [settings.decode_options(k) for k in range(settings.attempts)])
+    if settings.attempts == 1:
+        return answers[0], decode(answers[0])
     best = None
-    for k in range(settings.attempts):
-        tokens = model.generate(points[sub], normals[sub], settings.decode_options(k))
+    for tokens in answers:
         assembly = decode(tokens)
-        if settings.attempts == 1:
-            return tokens, assembly
         s = score(assembly, points[:SELECTION_POINTS], settings.seed) if len(assembly) else np.inf
         if best is None or s < best[0]:
             best = (s, tokens, assembly)
