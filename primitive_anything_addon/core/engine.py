@@ -44,8 +44,9 @@ def linear(x, p):
     """x (..., in) -> (..., out) with p["weight"] (out, in), torch's layout.
 
     One 2-D product (a stacked matmul would call BLAS once per leading index).  A decoding step
-    has one to four rows; NumPy's OpenBLAS multiplies those several times faster as weight @ x.T
-    than as x @ weight.T (about 47 against 78 us for four rows of a 192 -> 768 layer, measured).
+    has one to four rows; NumPy's OpenBLAS multiplies those fastest as weight @ x.T (measured for
+    a 192 -> 768 layer: 47 us for four rows against 78 as x @ weight.T or as x @ W with W stored
+    (in, out); for its 768 -> 192 partner, one row, 8 us against 27 as x @ W).
     """
     x2 = x.reshape(-1, x.shape[-1])
     w = p["weight"]
