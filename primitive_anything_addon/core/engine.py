@@ -187,7 +187,6 @@ class Model:
         i = np.arange(T)
         return (i[None, :] <= i[:, None]) | (i[None, :] < self.n_latents)
 
-
     # -- heads -------------------------------------------------------------------------
     def eos_probability(self, f):
         return 1.0 / (1.0 + np.exp(-mlp(f, self.p["head_eos"])[..., 0]))
@@ -279,8 +278,9 @@ class Model:
 
         Answer i is generate(points, normals, options[i]): each keeps its own options and random
         stream.  They share the prefix (the encoder and the latent tokens through the trunk, the
-        same for all) and every step's weights: a step is one token per sequence, a product bound
-        by reading the weights, so four sequences cost little more than one.
+        same for all) and each step's Python work; a finished answer leaves the batch.  (The
+        products themselves save little: NumPy's OpenBLAS takes about as long for four rows as
+        for four single rows.)
         """
         options = [o or DecodeOptions() for o in options]
         rngs = [np.random.default_rng(o.seed) for o in options]
