@@ -199,14 +199,18 @@ def write_report(out, rows, source, settings, keys, device, pictured):
 
 
 # ----------------------------------------------------------------------------- main
+def settings_of(args):
+    return pipeline.Settings(n_points=args.points, seed=args.seed, detail=args.detail, quality=args.quality,
+                             attempts=args.attempts)
+
+
 def evaluate(item, args, draw=True):
     """Score every method on one input; returns (name, {method: scores})."""
     from primitive_anything_addon.core.engine import load_model
 
     name, v, f, truth = item
     model = load_model(args.weights)  # cached per process
-    settings = pipeline.Settings(n_points=args.points, seed=args.seed, detail=args.detail, quality=args.quality,
-                                attempts=args.attempts)
+    settings = settings_of(args)
     v, f, M = pipeline.prepare_mesh(v, f)
     vm = normalize.apply(M, v)
     ref, ref_normals = metrics.visible_surface_points(vm, f, metrics.N_SAMPLES, seed=args.seed)
@@ -258,8 +262,7 @@ def main(argv=None):
     args = ap.parse_args(argv)
     if args.decoder == "truth" and args.meshes:
         ap.error("--decoder truth needs synthetic objects (their true primitives), not --meshes")
-    settings = pipeline.Settings(n_points=args.points, seed=args.seed, detail=args.detail, quality=args.quality,
-                                attempts=args.attempts)
+    settings = settings_of(args)
     os.makedirs(os.path.join(args.out, "images"), exist_ok=True)
     inputs = list(mesh_inputs(args.meshes) if args.meshes else synthetic_inputs(args.count, args.first_seed))
     source = f"meshes in `{args.meshes}`" if args.meshes else \

@@ -48,7 +48,7 @@ from .fit import score, score_and_gap
 from .fuse import fuse
 from .kinds import switch_kinds
 from .primitives import Assembly
-from .refine import PRIMITIVE_COST, SCALE_RANGE, subsample
+from .refine import PRIMITIVE_COST, starting_point, subsample
 from .refine import refine as refine_assembly
 from .snapping import TOLERANCE as SNAP_TOLERANCE
 from .snapping import snap_contacts
@@ -150,14 +150,13 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
             and len(options) > 1 and (plane is None or _in_pairs(decoded, plane)):
         whole = refine_assembly(decoded, points, normals, strength, seed, prune=False, merge=False,
                                 cost=cost, mirror=plane)
-        whole = snap_contacts(whole, snap_tolerance, mirror=plane) if snap and len(whole) else whole
-        if len(whole) == len(assembly):
-            s, far = judge(whole, sample, seed)
-            options.append(whole), sources.append("whole")
-            price = cost if whole_cost is None else whole_cost
-            worth.append(s + price * strength * len(whole) + FARTHEST_WEIGHT * far)
-            if worth[-1] < worth[pick]:
-                a, after, source = whole, s, "whole"
+        whole = snap_contacts(whole, snap_tolerance, mirror=plane) if snap else whole  # same count, by the check
+        s, far = judge(whole, sample, seed)
+        options.append(whole), sources.append("whole")
+        price = cost if whole_cost is None else whole_cost
+        worth.append(s + price * strength * len(whole) + FARTHEST_WEIGHT * far)
+        if worth[-1] < worth[pick]:
+            a, after, source = whole, s, "whole"
     info = {"mirror": None if plane is None else plane.to_dict(), "score": (before, after),
             "primitives": (len(assembly), len(a)), "completed": len(a) - len(options[0]), "source": source,
             "worth": dict(zip(sources, worth)), "options": dict(zip(sources, options))}
@@ -184,11 +183,8 @@ def from_boards(points, normals, plane=None, *, strength=1.0, seed=0, prune=True
 
 
 def _in_pairs(a, plane):
-    """Whether refine(mirror=plane) keeps ``a``'s count: its symmetrizing (after the same scale
-    clip) adds no mirror image."""
-    clipped = a.copy()
-    clipped.scale = np.clip(clipped.scale, *SCALE_RANGE)
-    return len(symmetrize(clipped, plane)) == len(a)
+    """Whether refine(mirror=plane) keeps ``a``'s count: symmetrizing its start adds no mirror image."""
+    return len(starting_point(a, plane)) == len(a)
 
 
 def _symmetric(a, plane, points, normals, strength, seed, max_primitives, polish=True):

@@ -85,11 +85,9 @@ def refine(assembly: Assembly, points, normals=None, strength=1.0, seed=0, prune
     points, normals = subsample(points, normals, seed)
     normals = _unit(normals) if normals is not None else None
 
-    a = assembly.copy()
-    a.scale = np.clip(a.scale, *SCALE_RANGE)
+    a = starting_point(assembly, mirror)
     keep_mirror = None
     if mirror is not None:
-        a = symmetrize(a, mirror)
         keep_mirror = (mirror, mirror_partners(a, mirror))
         prune = merge = False
     a, score = optimize(a, points, normals, int(np.ceil(ITERATIONS * strength)), seed, keep_mirror)
@@ -107,6 +105,14 @@ def refine(assembly: Assembly, points, normals=None, strength=1.0, seed=0, prune
 
 
 # ----------------------------------------------------------------------------- optimizer
+def starting_point(assembly: Assembly, mirror=None) -> Assembly:
+    """What refine starts from: the scales clipped to SCALE_RANGE and, with a mirror, the
+    assembly symmetrized about it (mirror images added where a part has no partner)."""
+    a = assembly.copy()
+    a.scale = np.clip(a.scale, *SCALE_RANGE)
+    return symmetrize(a, mirror) if mirror is not None else a
+
+
 def optimize(a: Assembly, points, normals, iterations, seed=0, keep_mirror=None):
     """Levenberg-Marquardt on the deterministic score.  -> (assembly, score).
 
