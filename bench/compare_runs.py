@@ -1,7 +1,9 @@
 """Compare two bench_pipeline runs object by object: is the candidate's difference more than noise?
 
-    .venv/bin/python bench/compare_runs.py reports/tune_base/results.json /tmp/tune_new/results.json
-    .venv/bin/python bench/compare_runs.py A/results.json B/results.json --method model --json diff.json
+    .venv/bin/python bench/bench_pipeline.py --count 160 --first-seed 10700000 --no-images --jobs 2 --out /tmp/a
+    .venv/bin/python bench/bench_pipeline.py ... --weights W --out /tmp/b     # the same objects, a candidate
+    .venv/bin/python bench/compare_runs.py /tmp/a/results.json /tmp/b/results.json
+    .venv/bin/python bench/compare_runs.py /tmp/a/results.json /tmp/b/results.json --method model --json diff.json
 
 The bundling rule (docs/experiments.md) compares means over 160 tuning objects, and its margins
 (RI or SC "not worse", CD at most 0.0003 worse) are smaller than what a different draw of objects
