@@ -20,16 +20,13 @@ import sys
 
 import numpy as np
 
-# score -> (short name, +1 if higher is better, margin below which an object counts as a tie)
-SCORES = {
-    "chamfer": ("CD", -1, 0.0005),
-    "hausdorff": ("HD", -1, 0.002),
-    "voxel_iou": ("IoU", +1, 0.005),
-    "rand_index": ("RI", +1, 0.005),
-    "segmentation_covering": ("SC", +1, 0.005),
-    "count_within_30": ("within 30%", +1, 0.5),
-    "primitives": ("primitives", 0, 0.5),
-}
+from bench_pipeline import SHORT
+
+# score -> (+1 if higher is better, 0 if neither; margin below which an object counts as a tie)
+SENSE = {"chamfer": (-1, 0.0005), "hausdorff": (-1, 0.002), "voxel_iou": (+1, 0.005), "rand_index": (+1, 0.005),
+         "segmentation_covering": (+1, 0.005), "count_within_30": (+1, 0.5), "primitives": (0, 0.5)}
+NAMES = {**SHORT, "count_within_30": "within 30%", "primitives": "primitives"}
+SCORES = {key: (NAMES[key], sense, margin) for key, (sense, margin) in SENSE.items()}
 
 
 def load(path, method):
