@@ -24,7 +24,8 @@ weights and settings are chosen); their true primitives are known, so RI / VOI /
 reported too.  Meshes given with --meshes are read in place, never copied.
 
 Writes <out>/README.md (tables + one picture per mesh: input, model, refined) and
-<out>/results.json; prints the same numbers.
+<out>/results.json (rewritten after every object, so a run cut short keeps what it scored;
+``compare_runs.py`` compares two of them); prints the same numbers.
 """
 from __future__ import annotations
 
@@ -235,6 +236,14 @@ def evaluate(item, args, draw=True):
     return name, by_method
 
 
+def save_results(out, rows):
+    """results.json after every object: a run killed halfway (sessions end) still leaves what it scored."""
+    path = os.path.join(out, "results.json")
+    with open(path + ".part", "w", encoding="utf-8") as fh:
+        json.dump({name: r for name, r in rows}, fh, indent=1)
+    os.replace(path + ".part", path)
+
+
 def _evaluate_star(work):
     return evaluate(*work)
 
@@ -274,17 +283,20 @@ def main(argv=None):
         os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # one core per process, fair timings
     pictured = 0 if args.no_images else len(inputs) if args.images is None else min(args.images, len(inputs))
     work = [(item, args, k < pictured) for k, item in enumerate(inputs)]
+    rows = []
     if args.jobs > 1:
         from concurrent.futures import ProcessPoolExecutor
 
         with ProcessPoolExecutor(args.jobs) as pool:
-            rows = list(pool.map(_evaluate_star, work, chunksize=1))
+            for row in pool.map(_evaluate_star, work, chunksize=1):
+                rows.append(row)
+                save_results(args.out, rows)
     else:
-        rows = [evaluate(*w) for w in work]
+        for w in work:
+            rows.append(evaluate(*w))
+            save_results(args.out, rows)
     device = f"{os.cpu_count()} CPU cores, NumPy inference, {args.jobs} process(es)"
     write_report(args.out, rows, source, settings, keys, device, pictured)
-    with open(os.path.join(args.out, "results.json"), "w", encoding="utf-8") as fh:
-        json.dump({name: r for name, r in rows}, fh, indent=1)
     print()
     print(averages(rows, keys, METHODS))
 

@@ -1,4 +1,4 @@
-"""bench_pipeline's perfect decoder (--decoder truth): post-processing starts from the true parts."""
+"""bench_pipeline: the perfect decoder (--decoder truth) starts post-processing from the true parts; results are saved as they come."""
 import json
 import os
 import sys
@@ -27,3 +27,17 @@ def test_a_perfect_decoder_needs_objects_whose_truth_is_known(capsys):
     with pytest.raises(SystemExit):
         bench_pipeline.main(["--meshes", "examples", "--decoder", "truth"])
     assert "--decoder truth needs synthetic objects" in capsys.readouterr().err
+
+
+def test_a_run_killed_halfway_keeps_what_it_scored(tmp_path, monkeypatch):
+    def evaluate(item, args, draw=True):
+        if item[0].startswith("10700001"):
+            raise KeyboardInterrupt  # the session ends during the second object
+        return item[0], {"refined": {"chamfer": 0.03}}
+
+    monkeypatch.setattr(bench_pipeline, "evaluate", evaluate)
+    with pytest.raises(KeyboardInterrupt):
+        bench_pipeline.main(["--count", "3", "--first-seed", "10700000", "--no-images", "--out", str(tmp_path)])
+    saved = json.loads((tmp_path / "results.json").read_text())
+    assert list(saved) == ["10700000_train"] and saved["10700000_train"]["refined"]["chamfer"] == 0.03
+    assert not (tmp_path / "results.json.part").exists()
