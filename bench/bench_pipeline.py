@@ -30,10 +30,12 @@ Writes <out>/README.md (tables + one picture per mesh: input, model, refined) an
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import sys
 import time
+from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
@@ -284,16 +286,9 @@ def main(argv=None):
     pictured = 0 if args.no_images else len(inputs) if args.images is None else min(args.images, len(inputs))
     work = [(item, args, k < pictured) for k, item in enumerate(inputs)]
     rows = []
-    if args.jobs > 1:
-        from concurrent.futures import ProcessPoolExecutor
-
-        with ProcessPoolExecutor(args.jobs) as pool:
-            for row in pool.map(_evaluate_star, work, chunksize=1):
-                rows.append(row)
-                save_results(args.out, rows)
-    else:
-        for w in work:
-            rows.append(evaluate(*w))
+    with ProcessPoolExecutor(args.jobs) if args.jobs > 1 else contextlib.nullcontext() as pool:
+        for row in pool.map(_evaluate_star, work, chunksize=1) if pool else map(_evaluate_star, work):
+            rows.append(row)
             save_results(args.out, rows)
     device = f"{os.cpu_count()} CPU cores, NumPy inference, {args.jobs} process(es)"
     write_report(args.out, rows, source, settings, keys, device, pictured)

@@ -51,7 +51,7 @@ def compare(a, b, draws=4000, seed=0):
         d = vb - va
         boot = d[picks].mean(1)
         low, high = np.percentile(boot, [2.5, 97.5])
-        gain = d * sense if sense else d
+        gain = d * sense  # > 0 where B is better; unused for the number of primitives (sense 0)
         rows.append(dict(key=key, short=short, a=va.mean(), b=vb.mean(), diff=d.mean(), low=low, high=high,
                          better=int((gain > margin).sum()) if sense else None,
                          worse=int((gain < -margin).sum()) if sense else None))
@@ -59,7 +59,7 @@ def compare(a, b, draws=4000, seed=0):
 
 
 def verdict(row):
-    """'better' / 'worse' where the interval excludes zero, 'noise' otherwise (higher/lower for counts)."""
+    """'better' / 'worse' where the interval excludes zero ('more' / 'fewer' for the number of primitives), else 'noise'."""
     sense = SCORES[row["key"]][1]
     if row["low"] <= 0.0 <= row["high"]:
         return "noise"
