@@ -1,0 +1,114 @@
+"""Splitting: a primitive that spans two parts becomes one primitive per part, where that pays.
+
+Refinement moves, prunes and merges primitives, and completion adds them only where the
+input is bare (or rebuilds a primitive that overhangs it), so one primitive covering two
+parts (a seat and its front legs in one box, both arms of an L) stays one primitive however
+badly it fits.
+
+    from primitive_anything_addon.core.split import split
+    finer, kept = split(assembly, points, normals, cost=3e-4)      # model frame
+
+Each try takes the primitive that adds most to the score (its own points' distances and
+its outer surface's), cuts the input points it owns with completion's ``volume_split``
+(where the parts' boxes take clearly less volume than the whole's), fits one primitive per
+piece, settles the whole assembly a few steps and prunes what the pieces made useless.
+The split is kept when it lowers score + ``cost`` * count + ``gap_weight`` * fit.farthest
+(the same worth post-processing chooses its answer by).  With a mirror plane a pair is
+split together and the pieces come in mirror pairs.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .canonical import canonicalize
+from .complete import MIN_CLUSTER_POINTS, fit_cluster, settle
+from .fit import Layout, evaluate, farthest
+from .primitives import Assembly
+from .symmetry import mirror_partners, reflect, symmetrize
+
+TRIES = 4  # splits tried per answer, worst primitive first
+DEPTH = 2  # levels of cuts of one primitive's points (a seat over four legs needs two)
+MIN_GAIN = 1e-3  # a split must lower the worth by this fraction
+
+
+def split(a, points, normals=None, *, mirror=None, cost=0.0, gap_weight=0.0, max_primitives=64, seed=0,
+          tries=None, snap=None):
+    """Split primitives of ``a`` that span several parts of the input.
+
+    points, normals : the input's outer-surface samples (model frame; subsample them first:
+        the search needs shape, not density)
+    mirror : symmetry.Mirror or None; ``a`` must then be exactly symmetric about it and stays so
+    cost, gap_weight : the worth minimized, score + cost * count + gap_weight * farthest
+    tries : splits tried at most (default ``TRIES``)
+    snap : None or a function applied to every candidate before it is judged (the answer
+        post-processing keeps is snapped, so its rivals must be too)
+    returns (Assembly, number of splits kept); ``a`` itself when none paid
+    """
+    if len(a) == 0 or len(points) == 0:
+        return a, 0
+    finish = snap or (lambda x: x)
+    best = _worth(a, points, cost, gap_weight, seed)
+    kept, failed = 0, set()
+    for _ in range(TRIES if tries is None else tries):
+        i = _worst(a, points, seed, failed)
+        if i is None:
+            break
+        cand = split_one(a, i, points, normals, mirror=mirror, cost=cost, seed=seed)
+        if cand is not None and len(cand) <= max_primitives:
+            cand = finish(cand)
+            w = _worth(cand, points, cost, gap_weight, seed)
+            if w < best * (1.0 - MIN_GAIN):
+                a, best, kept, failed = cand, w, kept + 1, set()
+                continue
+        failed |= _key(a, i)
+    return a, kept
+
+
+def split_one(a, i, points, normals=None, *, mirror=None, cost=0.0, seed=0):
+    """``a`` with primitive ``i`` (and its mirror partner) replaced by one primitive per piece of
+    the points it owns, settled and pruned; None when those points do not split."""
+    ev = evaluate(a, Layout.of(a.kinds, seed), points)
+    j = -1 if mirror is None else int(mirror_partners(a, mirror)[i])
+    if mirror is not None and j < 0:
+        return None  # not symmetric after all: leave it
+    own = ev.own == i
+    p, n = points[own], None if normals is None else normals[own]
+    if mirror is not None:  # both sides' points on i's side, so the pieces fit the pair
+        other = ev.own == j if j != i else own
+        p = np.concatenate([p, mirror.reflect(points[other])])
+        if n is not None:
+            m = normals[other]
+            n = np.concatenate([n, m - 2.0 * (m @ mirror.normal)[:, None] * mirror.normal])
+    if len(p) < 2 * MIN_CLUSTER_POINTS:
+        return None
+    pieces = fit_cluster(p, n, DEPTH, seed=seed)
+    if len(pieces) < 2:
+        return None
+    if mirror is not None:
+        pieces = symmetrize(pieces, mirror) if j == i else Assembly.concatenate([pieces, reflect(pieces, mirror)])
+    rest = a.subset(np.setdiff1d(np.arange(len(a)), [i, j]))
+    return canonicalize(settle(rest, pieces, points, normals, mirror=mirror, cost=cost, seed=seed))
+
+
+def _worst(a, points, seed, failed):
+    """The primitive adding most to the score, skipping those already tried; None when none left."""
+    ev = evaluate(a, Layout.of(a.kinds, seed), points)
+    m = len(points)
+    forward = np.bincount(ev.own, weights=np.abs(ev.sd[np.arange(m), ev.own]), minlength=len(a)) / m
+    w = ev.weight * ev.outer
+    backward = np.bincount(ev.owner, weights=w * ev.nn_dist, minlength=len(a)) / max(w.sum(), 1e-300)
+    order = np.argsort(-(forward + backward), kind="stable")
+    for i in order:
+        if not _key(a, int(i)) & failed:
+            return int(i)
+    return None
+
+
+def _key(a, i):
+    """A primitive's identity across tries (its rounded parameters): indices change as splits land."""
+    return {tuple(np.round(np.concatenate([[a.kinds[i]], a.translation[i], a.scale[i]]), 6))}
+
+
+def _worth(a, points, cost, gap_weight, seed):
+    ev = evaluate(a, Layout.of(a.kinds, seed), points)
+    return ev.score + cost * len(a) + gap_weight * farthest(ev)
