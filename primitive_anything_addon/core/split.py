@@ -21,12 +21,12 @@ from __future__ import annotations
 import numpy as np
 
 from .canonical import canonicalize
-from .complete import MIN_CLUSTER_POINTS, fit_cluster, settle
+from .complete import MIN_CLUSTER_POINTS, SPLIT_POINTS, fit_cluster, settle, volume_split
 from .fit import Layout, evaluate, farthest
 from .primitives import Assembly
 from .symmetry import mirror_partners, reflect, symmetrize
 
-TRIES = 4  # splits tried per answer, worst primitive first
+TRIES = 8  # splits tried per answer, worst primitive first (4: about half the gain)
 DEPTH = 2  # levels of cuts of one primitive's points (a seat over four legs needs two)
 MIN_GAIN = 1e-3  # a split must lower the worth by this fraction
 
@@ -47,27 +47,32 @@ def split(a, points, normals=None, *, mirror=None, cost=0.0, gap_weight=0.0, max
     if len(a) == 0 or len(points) == 0:
         return a, 0
     finish = snap or (lambda x: x)
-    best = _worth(a, points, cost, gap_weight, seed)
+    ev = _evaluate(a, points, seed)  # one evaluation per state: the worth, the order, the owners
+    best = _worth(a, ev, cost, gap_weight)
     kept, failed = 0, set()
     for _ in range(TRIES if tries is None else tries):
-        i = _worst(a, points, seed, failed)
+        i = _worst(a, ev, failed)
         if i is None:
             break
-        cand = split_one(a, i, points, normals, mirror=mirror, cost=cost, seed=seed)
+        cand = split_one(a, i, points, normals, mirror=mirror, cost=cost, seed=seed, ev=ev)
         if cand is not None and len(cand) <= max_primitives:
             cand = finish(cand)
-            w = _worth(cand, points, cost, gap_weight, seed)
+            cev = _evaluate(cand, points, seed)
+            w = _worth(cand, cev, cost, gap_weight)
             if w < best * (1.0 - MIN_GAIN):
-                a, best, kept, failed = cand, w, kept + 1, set()
+                a, ev, best, kept, failed = cand, cev, w, kept + 1, set()
                 continue
         failed |= _key(a, i)
     return a, kept
 
 
-def split_one(a, i, points, normals=None, *, mirror=None, cost=0.0, seed=0):
+def split_one(a, i, points, normals=None, *, mirror=None, cost=0.0, seed=0, ev=None):
     """``a`` with primitive ``i`` (and its mirror partner) replaced by one primitive per piece of
-    the points it owns, settled and pruned; None when those points do not split."""
-    ev = evaluate(a, Layout.of(a.kinds, seed), points)
+    the points it owns, settled and pruned; None when those points do not split.
+
+    ev : ``a``'s evaluation on ``points`` (fit.evaluate) if already at hand
+    """
+    ev = _evaluate(a, points, seed) if ev is None else ev
     j = -1 if mirror is None else int(mirror_partners(a, mirror)[i])
     if mirror is not None and j < 0:
         return None  # not symmetric after all: leave it
@@ -79,21 +84,26 @@ def split_one(a, i, points, normals=None, *, mirror=None, cost=0.0, seed=0):
         if n is not None:
             m = normals[other]
             n = np.concatenate([n, m - 2.0 * (m @ mirror.normal)[:, None] * mirror.normal])
-    if len(p) < 2 * MIN_CLUSTER_POINTS:
+    if len(p) < 2 * MIN_CLUSTER_POINTS or not _splits(p, seed):
         return None
     pieces = fit_cluster(p, n, DEPTH, seed=seed)
-    if len(pieces) < 2:
-        return None
     if mirror is not None:
         pieces = symmetrize(pieces, mirror) if j == i else Assembly.concatenate([pieces, reflect(pieces, mirror)])
     rest = a.subset(np.setdiff1d(np.arange(len(a)), [i, j]))
     return canonicalize(settle(rest, pieces, points, normals, mirror=mirror, cost=cost, seed=seed))
 
 
-def _worst(a, points, seed, failed):
+def _splits(p, seed):
+    """Whether ``fit_cluster(p, ..., DEPTH, seed)`` would make more than one piece, without fitting
+    any (most tries end here): the same subsample, then its ``volume_split``."""
+    if len(p) > SPLIT_POINTS:
+        p = p[np.random.default_rng(seed).choice(len(p), SPLIT_POINTS, replace=False)]
+    return len(volume_split(p, DEPTH)) > 1
+
+
+def _worst(a, ev, failed):
     """The primitive adding most to the score, skipping those already tried; None when none left."""
-    ev = evaluate(a, Layout.of(a.kinds, seed), points)
-    m = len(points)
+    m = len(ev.own)
     forward = np.bincount(ev.own, weights=np.abs(ev.sd[np.arange(m), ev.own]), minlength=len(a)) / m
     w = ev.weight * ev.outer
     backward = np.bincount(ev.owner, weights=w * ev.nn_dist, minlength=len(a)) / max(w.sum(), 1e-300)
@@ -109,6 +119,9 @@ def _key(a, i):
     return {tuple(np.round(np.concatenate([[a.kinds[i]], a.translation[i], a.scale[i]]), 6))}
 
 
-def _worth(a, points, cost, gap_weight, seed):
-    ev = evaluate(a, Layout.of(a.kinds, seed), points)
+def _evaluate(a, points, seed):
+    return evaluate(a, Layout.of(a.kinds, seed), points)
+
+
+def _worth(a, ev, cost, gap_weight):
     return ev.score + cost * len(a) + gap_weight * farthest(ev)
