@@ -25,3 +25,9 @@ def chamfer(a, ref, count=4000, seed=11):
     """Independent check: the metric's sampling (random, outer surface of the union)."""
     p, _, _ = sample_union_surface(a, count, seed)
     return nearest(ref, p)[1].mean() + nearest(p, ref)[1].mean()
+
+
+def cloud(a, count=2048, seed=7):
+    """Surface samples of the union and their normals: the input the post-processing tests feed in."""
+    p, n, _ = sample_union_surface(a, count, seed)
+    return p, n

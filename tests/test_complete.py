@@ -13,7 +13,7 @@ from primitive_anything_addon.core.primitives import Assembly, euler_to_matrix
 from primitive_anything_addon.core.sampling import sample_union_surface
 from primitive_anything_addon.core.symmetry import Mirror, asymmetry
 
-from shapes import chamfer, lamp, scattered  # tests/shapes.py
+from shapes import chamfer, cloud, lamp, scattered  # tests/shapes.py
 
 X_PLANE = Mirror(np.array([1.0, 0.0, 0.0]), 0.0)
 
@@ -30,11 +30,6 @@ def five_boxes():
     return Assembly([0] * 5, [[0, 0, -0.5], [-0.5, 0, 0], [0.5, 0, 0.1], [0, 0.4, 0.3], [0, -0.3, 0.5]],
                     np.zeros((5, 3)),
                     [[0.6, 0.3, 0.08], [0.08, 0.3, 0.4], [0.1, 0.1, 0.5], [0.3, 0.05, 0.2], [0.2, 0.2, 0.1]])
-
-
-def cloud(a, count=2048, seed=7):
-    p, n, _ = sample_union_surface(a, count, seed)
-    return p, n
 
 
 def test_missing_leg_comes_back():

@@ -9,17 +9,14 @@ from primitive_anything_addon.core.primitives import Assembly
 from primitive_anything_addon.core.refine import GAP_GUARD, prune_primitives
 from primitive_anything_addon.core.sampling import sample_union_surface
 
+from shapes import cloud  # tests/shapes.py
+
 
 def thin_legged_table(leg=0.012):
     """A big top and four thin legs: each leg holds few of the surface points."""
     legs = [[x, y, -0.35] for x in (0.5, -0.5) for y in (0.5, -0.5)]
     return Assembly([0] * 5, [[0, 0, 0.05]] + legs, np.zeros((5, 3)),
                     [[0.6, 0.6, 0.05]] + [[leg, leg, 0.35]] * 4)
-
-
-def cloud(a, count=2048, seed=7):
-    p, n, _ = sample_union_surface(a, count, seed)
-    return p, n
 
 
 def _gap(a, points):

@@ -5,11 +5,10 @@
 import numpy as np
 
 from primitive_anything_addon.core.primitives import Assembly
-from primitive_anything_addon.core.sampling import sample_union_surface
 from primitive_anything_addon.core.split import split, split_one
 from primitive_anything_addon.core.symmetry import Mirror, asymmetry
 
-from shapes import chamfer  # tests/shapes.py
+from shapes import chamfer, cloud  # tests/shapes.py
 
 COST = 3e-4  # refine.PRIMITIVE_COST at the default Detail
 
@@ -30,14 +29,9 @@ def bounding_box(a):
     return Assembly([0], [(lo + hi) / 2], [[0, 0, 0]], [(hi - lo) / 2])
 
 
-def cloud(a, count=3000, seed=3):
-    p, n, _ = sample_union_surface(a, count, seed)
-    return p, n
-
-
 def test_a_box_over_an_l_becomes_its_two_arms():
     truth = ell()
-    pts, nrm = cloud(truth)
+    pts, nrm = cloud(truth, 3000, 3)
     ref = cloud(truth, 4000, 8)[0]
     start = bounding_box(truth)
     out, kept = split(start, pts, nrm, cost=COST)
@@ -49,7 +43,7 @@ def test_a_box_over_an_l_becomes_its_two_arms():
 
 def test_a_good_fit_is_left_alone():
     truth = ell()
-    pts, nrm = cloud(truth)
+    pts, nrm = cloud(truth, 3000, 3)
     out, kept = split(truth, pts, nrm, cost=COST)
     assert kept == 0 and out is truth
 
@@ -57,7 +51,7 @@ def test_a_good_fit_is_left_alone():
 def test_mirror_pairs_split_together_and_stay_exact():
     truth = gate()
     plane = Mirror(np.array([1.0, 0.0, 0.0]), 0.0)
-    pts, nrm = cloud(truth)
+    pts, nrm = cloud(truth, 3000, 3)
     ref = cloud(truth, 4000, 8)[0]
     # one box over each half of the gate (half the beam and a post): a mirror pair to split
     halves = [bounding_box(Assembly([0, 0], [[s * 0.3, 0, 0.5], [s * 0.5, 0, -0.1]], np.zeros((2, 3)),
@@ -72,12 +66,12 @@ def test_mirror_pairs_split_together_and_stay_exact():
 
 def test_points_that_do_not_split_give_none():
     truth = Assembly([0], [[0, 0, 0]], [[0, 0, 0]], [[0.4, 0.3, 0.2]])
-    pts, nrm = cloud(truth)
+    pts, nrm = cloud(truth, 3000, 3)
     assert split_one(truth, 0, pts, nrm, cost=COST) is None
 
 
 def test_the_size_limit_holds():
     truth = ell()
-    pts, nrm = cloud(truth)
+    pts, nrm = cloud(truth, 3000, 3)
     out, kept = split(bounding_box(truth), pts, nrm, cost=COST, max_primitives=1)
     assert kept == 0 and len(out) == 1

@@ -7,10 +7,12 @@ import pytest
 
 from primitive_anything_addon.core.fit import score
 from primitive_anything_addon.core.primitives import Assembly, euler_to_matrix
-from primitive_anything_addon.core.sampling import sample_primitives, sample_union_surface
+from primitive_anything_addon.core.sampling import sample_primitives
 from primitive_anything_addon.core.symmetry import (Mirror, asymmetry, detect_mirror, reflect,
                                                     symmetrize)
 from primitive_anything_addon.core.tokenizer import decode, encode
+
+from shapes import cloud  # tests/shapes.py
 
 
 def chair():
@@ -35,11 +37,6 @@ def noisy(a, seed, dt=0.02, dr=0.05, ds=0.08):
     rng = np.random.default_rng(seed)
     return Assembly(a.kinds, a.translation + rng.normal(0, dt, (len(a), 3)),
                     a.rotation + rng.normal(0, dr, (len(a), 3)), a.scale * np.exp(rng.normal(0, ds, (len(a), 3))))
-
-
-def cloud(a, count=2048, seed=7):
-    p, n, _ = sample_union_surface(a, count, seed)
-    return p, n
 
 
 def test_detects_the_frame_plane_of_a_chair():
