@@ -272,14 +272,18 @@ def propose(assembly: Assembly, points, normals=None, *, mirror=None, room=MAX_P
 
 
 # ----------------------------------------------------------------------------- fitting
-def fit_cluster(points, normals=None, depth=SPLIT_DEPTH, seed=0) -> Assembly:
-    """Primitives fitted to a cluster: one per part of its ``volume_split``."""
+def fit_cluster(points, normals=None, depth=SPLIT_DEPTH, seed=0, min_parts=1) -> Assembly:
+    """Primitives fitted to a cluster: one per part of its ``volume_split``; empty, with nothing
+    fitted, when it cuts into fewer than ``min_parts`` parts."""
     rng = np.random.default_rng(seed)
     if len(points) > SPLIT_POINTS:
         pick = rng.choice(len(points), SPLIT_POINTS, replace=False)
         points, normals = points[pick], None if normals is None else normals[pick]
+    cut = volume_split(points, depth)
+    if len(cut) < min_parts:
+        return Assembly()
     parts = []
-    for rows in volume_split(points, depth):
+    for rows in cut:
         if len(rows) > FIT_POINTS:
             rows = rng.choice(rows, FIT_POINTS, replace=False)
         p, n = points[rows], None if normals is None else normals[rows]

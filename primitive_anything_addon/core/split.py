@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 from .canonical import canonicalize
-from .complete import MIN_CLUSTER_POINTS, SPLIT_POINTS, fit_cluster, settle, volume_split
+from .complete import MIN_CLUSTER_POINTS, fit_cluster, settle
 from .fit import Layout, evaluate, farthest
 from .primitives import Assembly
 from .symmetry import mirror_partners, reflect, symmetrize
@@ -49,9 +49,9 @@ def split(a, points, normals=None, *, mirror=None, cost=0.0, gap_weight=0.0, max
     finish = snap or (lambda x: x)
     ev = _evaluate(a, points, seed)  # one evaluation per state: the worth, the order, the owners
     best = _worth(a, ev, cost, gap_weight)
-    kept, failed = 0, set()
+    order, kept, failed = _order(a, ev), 0, set()
     for _ in range(TRIES if tries is None else tries):
-        i = _worst(a, ev, failed)
+        i = next((int(k) for k in order if not _key(a, int(k)) & failed), None)
         if i is None:
             break
         cand = split_one(a, i, points, normals, mirror=mirror, cost=cost, seed=seed, ev=ev)
@@ -61,6 +61,7 @@ def split(a, points, normals=None, *, mirror=None, cost=0.0, gap_weight=0.0, max
             w = _worth(cand, cev, cost, gap_weight)
             if w < best * (1.0 - MIN_GAIN):
                 a, ev, best, kept, failed = cand, cev, w, kept + 1, set()
+                order = _order(a, ev)
                 continue
         failed |= _key(a, i)
     return a, kept
@@ -84,34 +85,25 @@ def split_one(a, i, points, normals=None, *, mirror=None, cost=0.0, seed=0, ev=N
         if n is not None:
             m = normals[other]
             n = np.concatenate([n, m - 2.0 * (m @ mirror.normal)[:, None] * mirror.normal])
-    if len(p) < 2 * MIN_CLUSTER_POINTS or not _splits(p, seed):
+    if len(p) < 2 * MIN_CLUSTER_POINTS:
         return None
-    pieces = fit_cluster(p, n, DEPTH, seed=seed)
+    pieces = fit_cluster(p, n, DEPTH, seed=seed, min_parts=2)  # most tries end here, nothing fitted
+    if len(pieces) == 0:
+        return None
     if mirror is not None:
         pieces = symmetrize(pieces, mirror) if j == i else Assembly.concatenate([pieces, reflect(pieces, mirror)])
     rest = a.subset(np.setdiff1d(np.arange(len(a)), [i, j]))
     return canonicalize(settle(rest, pieces, points, normals, mirror=mirror, cost=cost, seed=seed))
 
 
-def _splits(p, seed):
-    """Whether ``fit_cluster(p, ..., DEPTH, seed)`` would make more than one piece, without fitting
-    any (most tries end here): the same subsample, then its ``volume_split``."""
-    if len(p) > SPLIT_POINTS:
-        p = p[np.random.default_rng(seed).choice(len(p), SPLIT_POINTS, replace=False)]
-    return len(volume_split(p, DEPTH)) > 1
-
-
-def _worst(a, ev, failed):
-    """The primitive adding most to the score, skipping those already tried; None when none left."""
+def _order(a, ev):
+    """Primitive indices, the one adding most to the score (its points' distances and its outer
+    surface's) first."""
     m = len(ev.own)
     forward = np.bincount(ev.own, weights=np.abs(ev.sd[np.arange(m), ev.own]), minlength=len(a)) / m
     w = ev.weight * ev.outer
     backward = np.bincount(ev.owner, weights=w * ev.nn_dist, minlength=len(a)) / max(w.sum(), 1e-300)
-    order = np.argsort(-(forward + backward), kind="stable")
-    for i in order:
-        if not _key(a, int(i)) & failed:
-            return int(i)
-    return None
+    return np.argsort(-(forward + backward), kind="stable")
 
 
 def _key(a, i):
