@@ -172,7 +172,7 @@ def build_parser():
                    help=f"0: fewer, bigger blocks ... 1: more, smaller parts (default {d.detail})")
     a.add_argument("--no-symmetry", action="store_true")
     a.add_argument("--no-snap", action="store_true")
-    a.add_argument("--no-complete", action="store_true", help="do not add primitives for uncovered parts or split one over several")
+    a.add_argument("--no-complete", action="store_true", help="do not add primitives for uncovered parts, split one over several or make plates solid")
     a.add_argument("-j", "--jobs", type=int, default=0, help="parallel processes for several files (0 = CPU count)")
     return ap
 

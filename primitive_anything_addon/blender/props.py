@@ -69,7 +69,7 @@ def setting_properties(options):
             description="Close small gaps between primitives that nearly touch"),
         "complete": BoolProperty(
             name="Fill Missed Parts", default=True, options=options,
-            description="Add primitives where the surface is left uncovered, and split one that spans several parts (needs Refine)"),
+            description="Add primitives where the surface is left uncovered, split one that spans several parts, and make one solid of plates that outline a part (needs Refine)"),
         # Output.
         "parent_to_source": BoolProperty(
             name="Parent to Source", default=True, options=options,

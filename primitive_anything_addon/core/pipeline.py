@@ -50,8 +50,8 @@ class Settings:
     detail : 0..1, how many parts refinement keeps and adds (``primitive_cost``)
     symmetry : detect a mirror plane and make the result exactly symmetric
     snap : close small gaps between parts that nearly touch
-    complete : add primitives for parts of the input left uncovered, and split one that spans
-        several parts (with refine only)
+    complete : add primitives for parts of the input left uncovered, split one that spans
+        several parts and make one solid of plates that outline a part (with refine only)
     outer_only : drop samples on faces buried inside the shape (see visibility.py)
     """
 

@@ -28,7 +28,9 @@
    score + ``cost`` * count + ``FARTHEST_WEIGHT`` * largest gap kept (each primitive must
    pay for itself); then ``split`` (split.py) cuts the kept answer's primitives that span
    several parts (one box over a seat and its legs) into one per part, where that lowers
-   the same worth: nothing before it splits a primitive that covers its points;
+   the same worth: nothing before it splits a primitive that covers its points; and
+   ``solidify`` (solidify.py) makes solid primitives of touching plates that outline one
+   part (an armchair's arm matched face by face), where that lowers it too;
 8. last, the decoder's own parts, refined with no pruning or merging (``WHOLE``; when a plane
    is used, only if they are already in mirror pairs), compete with that choice at
    ``whole_cost`` per primitive, less than ``cost``: when the decoder is right its parts are
@@ -54,6 +56,7 @@ from .refine import PRIMITIVE_COST, starting_point, subsample
 from .refine import refine as refine_assembly
 from .snapping import TOLERANCE as SNAP_TOLERANCE
 from .snapping import snap_contacts
+from .solidify import solidify
 from .split import split
 from .symmetry import detect_mirror, symmetrize
 
@@ -64,6 +67,7 @@ BOARDS = True  # ... and one seeded with a box per flat panel (boards.py; with c
 SWITCH = True  # let refined primitives change kind (kinds.py), before completion and after the choice
 FUSE = True  # fuse two pieces of one part in every answer (fuse.py), before snapping
 SPLIT = True  # split the kept answer's primitives that span several parts (split.py; with completion)
+SOLIDIFY = True  # ... and make solid primitives of touching plates that outline one part (solidify.py; with completion)
 WHOLE = True  # let the decoded parts, kept whole, compete last at ``whole_cost`` (step 8; with completion)
 
 
@@ -83,7 +87,8 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
     whole_cost : the same for the decoded parts kept whole (step 8; default ``cost``)
     returns (Assembly, info) with info = {"mirror": plane dict or None, "score": (before,
     after), "primitives": (before, after), "completed": primitives completion added (net),
-    "source": which answer was kept, "splits": splits kept in it (split.py), "worth": {source:
+    "source": which answer was kept, "splits": splits kept in it (split.py), "solidified":
+    plate groups made solid (solidify.py), "worth": {source:
     what the choice minimized}, "options": {source: Assembly}}
     """
     points = np.asarray(points, dtype=np.float64)
@@ -146,14 +151,17 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
             if w <= worth[pick]:
                 a, after, worth[pick] = b, s, w
     source = sources[pick]
-    splits = 0
-    if SPLIT and complete and refine and len(points) and strength > 0 and len(a) and len(options) > 1:
+    done = {"splits": 0, "solidified": 0}
+    if complete and refine and len(points) and strength > 0 and len(options) > 1:
         finish = (lambda o: snap_contacts(o, snap_tolerance, mirror=plane)) if snap else None
-        b, splits = split(a, few, few_normals, mirror=plane, cost=cost * strength, gap_weight=FARTHEST_WEIGHT,
-                          max_primitives=max_primitives, seed=seed, snap=finish)
-        if splits:
-            s, far = judge(b, sample, seed)
-            a, after, worth[pick] = b, s, s + cost * strength * len(b) + FARTHEST_WEIGHT * far
+        for key, on, step in (("splits", SPLIT, split), ("solidified", SOLIDIFY, solidify)):
+            if not on or len(a) == 0:
+                continue
+            b, done[key] = step(a, few, few_normals, mirror=plane, cost=cost * strength, gap_weight=FARTHEST_WEIGHT,
+                                max_primitives=max_primitives, seed=seed, snap=finish)
+            if done[key]:
+                s, far = judge(b, sample, seed)
+                a, after, worth[pick] = b, s, s + cost * strength * len(b) + FARTHEST_WEIGHT * far
     # With a plane the parts are refined in their mirror pairs (Symmetry's promise holds), and
     # only an answer already in pairs competes: mirror images added to the decoder's parts are
     # not its parts (on the tuning objects they cost SC 0.002).  Checked before refining, which
@@ -171,7 +179,7 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
             a, after, source = whole, s, "whole"
     info = {"mirror": None if plane is None else plane.to_dict(), "score": (before, after),
             "primitives": (len(assembly), len(a)), "completed": len(a) - len(options[0]), "source": source,
-            "splits": 0 if source == "whole" else splits,
+            **{key: 0 if source == "whole" else n for key, n in done.items()},
             "worth": dict(zip(sources, worth)), "options": dict(zip(sources, options))}
     return a, info
 

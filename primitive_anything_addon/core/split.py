@@ -44,24 +44,40 @@ def split(a, points, normals=None, *, mirror=None, cost=0.0, gap_weight=0.0, max
         post-processing keeps is snapped, so its rivals must be too)
     returns (Assembly, number of splits kept); ``a`` itself when none paid
     """
+    def attempt(a, i, ev):
+        return split_one(a, i, points, normals, mirror=mirror, cost=cost, seed=seed, ev=ev)
+
+    return improve(a, points, _order, attempt, cost=cost, gap_weight=gap_weight, max_primitives=max_primitives,
+                   seed=seed, tries=TRIES if tries is None else tries, snap=snap)
+
+
+def improve(a, points, order, attempt, *, cost=0.0, gap_weight=0.0, max_primitives=64, seed=0, tries=TRIES,
+            snap=None):
+    """Greedy local search shared by splitting and solidifying (solidify.py).
+
+    order(a, ev) -> primitive indices, the most promising first; attempt(a, i, ev) -> a
+    candidate answer changed around primitive i, or None.  A candidate is kept when it lowers
+    the worth by ``MIN_GAIN``; a primitive whose attempt failed is not tried again until
+    something is kept.  -> (Assembly, changes kept)
+    """
     if len(a) == 0 or len(points) == 0:
         return a, 0
     finish = snap or (lambda x: x)
     ev = _evaluate(a, points, seed)  # one evaluation per state: the worth, the order, the owners
     best = _worth(a, ev, cost, gap_weight)
-    order, kept, failed = _order(a, ev), 0, set()
-    for _ in range(TRIES if tries is None else tries):
-        i = next((int(k) for k in order if not _key(a, int(k)) & failed), None)
+    ranked, kept, failed = order(a, ev), 0, set()
+    for _ in range(tries):
+        i = next((int(k) for k in ranked if not _key(a, int(k)) & failed), None)
         if i is None:
             break
-        cand = split_one(a, i, points, normals, mirror=mirror, cost=cost, seed=seed, ev=ev)
+        cand = attempt(a, i, ev)
         if cand is not None and len(cand) <= max_primitives:
             cand = finish(cand)
             cev = _evaluate(cand, points, seed)
             w = _worth(cand, cev, cost, gap_weight)
             if w < best * (1.0 - MIN_GAIN):
                 a, ev, best, kept, failed = cand, cev, w, kept + 1, set()
-                order = _order(a, ev)
+                ranked = order(a, ev)
                 continue
         failed |= _key(a, i)
     return a, kept
