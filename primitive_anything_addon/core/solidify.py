@@ -28,7 +28,7 @@ from .complete import MIN_CLUSTER_POINTS, fit_cluster, settle
 from .distance import support
 from .fit import Layout, evaluate
 from .primitives import Assembly
-from .split import improve
+from .split import improve, pair_cloud
 from .symmetry import mirror_partners, reflect, symmetrize
 
 THIN = 0.02  # a plate is thinner than this (model frame: 1.25% of the longest side) ...
@@ -98,13 +98,7 @@ def solidify_group(a, i, points, normals=None, *, mirror=None, cost=0.0, seed=0,
     own = np.isin(ev.own, mine)
     if own.sum() < 2 * MIN_CLUSTER_POINTS:
         return None
-    p, n = points[own], None if normals is None else normals[own]
-    if mirror is not None:  # both halves' points on this side, so the pieces fit the pair
-        image = np.isin(ev.own, images)
-        p = np.concatenate([p, mirror.reflect(points[image])])
-        if n is not None:
-            m = normals[image]
-            n = np.concatenate([n, m - 2.0 * (m @ mirror.normal)[:, None] * mirror.normal])
+    p, n = pair_cloud(points, normals, own, None if mirror is None else np.isin(ev.own, images), mirror)
     pieces = fit_cluster(p, n, DEPTH, seed=seed)
     if mirror is not None:
         pieces = symmetrize(pieces, mirror) if across else Assembly.concatenate([pieces, reflect(pieces, mirror)])

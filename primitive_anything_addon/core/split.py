@@ -94,13 +94,7 @@ def split_one(a, i, points, normals=None, *, mirror=None, cost=0.0, seed=0, ev=N
     if mirror is not None and j < 0:
         return None  # not symmetric after all: leave it
     own = ev.own == i
-    p, n = points[own], None if normals is None else normals[own]
-    if mirror is not None:  # both sides' points on i's side, so the pieces fit the pair
-        other = ev.own == j if j != i else own
-        p = np.concatenate([p, mirror.reflect(points[other])])
-        if n is not None:
-            m = normals[other]
-            n = np.concatenate([n, m - 2.0 * (m @ mirror.normal)[:, None] * mirror.normal])
+    p, n = pair_cloud(points, normals, own, None if mirror is None else (ev.own == j if j != i else own), mirror)
     if len(p) < 2 * MIN_CLUSTER_POINTS:
         return None
     pieces = fit_cluster(p, n, DEPTH, seed=seed, min_parts=2)  # most tries end here, nothing fitted
@@ -110,6 +104,20 @@ def split_one(a, i, points, normals=None, *, mirror=None, cost=0.0, seed=0, ev=N
         pieces = symmetrize(pieces, mirror) if j == i else Assembly.concatenate([pieces, reflect(pieces, mirror)])
     rest = a.subset(np.setdiff1d(np.arange(len(a)), [i, j]))
     return canonicalize(settle(rest, pieces, points, normals, mirror=mirror, cost=cost, seed=seed))
+
+
+def pair_cloud(points, normals, own, image=None, mirror=None):
+    """The points (and normals) selected by ``own``, with those selected by ``image`` reflected
+    through ``mirror`` beside them: both sides' points on one side, so pieces fitted to them fit
+    the pair (image = own: the symmetric cloud of a part on the plane).  -> (p, n)"""
+    p, n = points[own], None if normals is None else normals[own]
+    if mirror is None or image is None:
+        return p, n
+    p = np.concatenate([p, mirror.reflect(points[image])])
+    if n is not None:
+        m = normals[image]
+        n = np.concatenate([n, m - 2.0 * (m @ mirror.normal)[:, None] * mirror.normal])
+    return p, n
 
 
 def _order(a, ev):
