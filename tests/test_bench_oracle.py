@@ -1,4 +1,4 @@
-"""bench_pipeline: the perfect decoder (--decoder truth) starts post-processing from the true parts; results are saved as they come."""
+"""bench_pipeline: the perfect decoder (--decoder truth) starts post-processing from the true parts; --max-primitives bounds the answers; results are saved as they come."""
 import json
 import os
 import sys
@@ -41,3 +41,12 @@ def test_a_run_killed_halfway_keeps_what_it_scored(tmp_path, monkeypatch):
     saved = json.loads((tmp_path / "results.json").read_text())
     assert list(saved) == ["10700000_train"] and saved["10700000_train"]["refined"]["chamfer"] == 0.03
     assert not (tmp_path / "results.json.part").exists()
+
+
+def test_max_primitives_bounds_the_decoded_and_the_refined_answer(tmp_path):
+    # a tuning train: the decoder runs to the default limit of 64 on it
+    bench_pipeline.main(["--count", "1", "--first-seed", "10700000", "--max-primitives", "5", "--no-images",
+                         "--out", str(tmp_path)])
+    (row,) = json.loads((tmp_path / "results.json").read_text()).values()
+    assert row["model"]["primitives"] == 5 and 1 <= row["refined"]["primitives"] <= 5
+    assert '"max_primitives": 5' in (tmp_path / "README.md").read_text()
