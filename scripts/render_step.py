@@ -1,10 +1,11 @@
-"""The pictures of README's splitting and solidifying paragraphs: inputs where one post-processing
+"""The pictures of README's splitting, solidifying and rows paragraphs: inputs where one post-processing
 step changes the answer, without the step and with it.
 
     .venv/bin/python scripts/render_step.py split        # -> docs/images/split.png
     .venv/bin/python scripts/render_step.py solidify     # -> docs/images/solidify.png
+    .venv/bin/python scripts/render_step.py rows         # -> docs/images/rows.png
 
-Tuning objects (synthetic, never trained on) come with their truth; real meshes (evaluation only,
+Synthetic objects (tuning or test seeds, never trained on) come with their truth; real meshes (evaluation only,
 from ../shared/meshes) without.
 """
 from __future__ import annotations
@@ -28,6 +29,7 @@ MESHES = os.path.join(os.path.dirname(ROOT), "shared", "meshes")
 STEPS = {
     "split": ("SPLIT", (10_700_076, 10_700_122, 10_700_027)),  # a chair, an aeroplane, a cabinet
     "solidify": ("SOLIDIFY", ("chair_blockmesh_modern", 10_700_034, 10_700_030)),  # an armchair, a robot, a drum kit
+    "rows": ("ROWS", (10_500_161, 10_500_175)),  # open stairs, a train (test objects)
 }
 SIZE = 220
 

@@ -99,7 +99,8 @@ class Settings:
     def whole_cost(self):
         """The same for the decoder's own parts kept whole (postprocess step 8): 10^detail times
         cheaper, so that at Detail 0 they pay the full price (a few big blocks still win) and at
-        1 a tenth of it; the structure a right decoder finds then survives refinement."""
+        1 a tenth of it; the structure a right decoder finds then survives refinement.  Parts in a
+        row of equal ones (rows.py) pay it too, in every answer the choice weighs."""
         return self.primitive_cost() * DETAIL_SPAN ** (-self.detail)
 
     def decode_options(self, attempt=0):

@@ -26,7 +26,8 @@
 7. ``snap_contacts`` closes the small gaps quantization leaves, mirror pairs kept exact.
    With completion the answers are all snapped, the one with the least
    score + ``cost`` * count + ``FARTHEST_WEIGHT`` * largest gap kept (each primitive must
-   pay for itself); then ``split`` (split.py) cuts the kept answer's primitives that span
+   pay for itself; those in a row of equal ones, rows.py, pay ``whole_cost``: a staircase's
+   open treads are structure, not detail, and would otherwise lose to one slab); then ``split`` (split.py) cuts the kept answer's primitives that span
    several parts (one box over a seat and its legs) into one per part, where that lowers
    the same worth: nothing before it splits a primitive that covers its points; and
    ``solidify`` (solidify.py) makes solid primitives of touching plates that outline one
@@ -54,6 +55,7 @@ from .kinds import switch_kinds
 from .primitives import Assembly
 from .refine import PRIMITIVE_COST, starting_point, subsample
 from .refine import refine as refine_assembly
+from .rows import row_members
 from .snapping import TOLERANCE as SNAP_TOLERANCE
 from .snapping import snap_contacts
 from .solidify import solidify
@@ -68,6 +70,7 @@ SWITCH = True  # let refined primitives change kind (kinds.py), before completio
 FUSE = True  # fuse two pieces of one part in every answer (fuse.py), before snapping
 SPLIT = True  # split the kept answer's primitives that span several parts (split.py; with completion)
 SOLIDIFY = True  # ... and make solid primitives of touching plates that outline one part (solidify.py; with completion)
+ROWS = True  # primitives in a row of equal ones (rows.py) pay ``whole_cost`` in the choice
 WHOLE = True  # let the decoded parts, kept whole, compete last at ``whole_cost`` (step 8; with completion)
 
 
@@ -137,7 +140,9 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
     sample = few if len(options) > 1 else points
     measured = [judge(o, sample, seed) if needed and len(o) and len(points) else (nan, nan) for o in options]
     scores = [m[0] for m in measured]
-    worth = [s + cost * strength * len(o) + FARTHEST_WEIGHT * far for (s, far), o in zip(measured, options)]
+    row_cost = cost if whole_cost is None else whole_cost
+    price = lambda o: _price(o, cost, row_cost) * strength  # noqa: E731
+    worth = [s + price(o) + FARTHEST_WEIGHT * far for (s, far), o in zip(measured, options)]
     if any(len(o) <= max_primitives for o in options):  # an input over the limit loses to any within it
         worth = [w if len(o) <= max_primitives else np.inf for w, o in zip(worth, options)]
     pick = int(np.nanargmin(worth)) if len(options) > 1 and not np.isnan(worth).all() else 0
@@ -147,7 +152,7 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
         if switched:
             b = snap_contacts(b, snap_tolerance, mirror=plane) if snap else b
             s, far = judge(b, sample, seed)
-            w = s + cost * strength * len(b) + FARTHEST_WEIGHT * far
+            w = s + price(b) + FARTHEST_WEIGHT * far
             if w <= worth[pick]:
                 a, after, worth[pick] = b, s, w
     source = sources[pick]
@@ -161,7 +166,7 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
                                 max_primitives=max_primitives, seed=seed, snap=finish)
             if done[key]:
                 s, far = judge(b, sample, seed)
-                a, after, worth[pick] = b, s, s + cost * strength * len(b) + FARTHEST_WEIGHT * far
+                a, after, worth[pick] = b, s, s + price(b) + FARTHEST_WEIGHT * far
     # With a plane the parts are refined in their mirror pairs (Symmetry's promise holds), and
     # only an answer already in pairs competes: mirror images added to the decoder's parts are
     # not its parts (on the tuning objects they cost SC 0.002).  Checked before refining, which
@@ -173,8 +178,7 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
         whole = snap_contacts(whole, snap_tolerance, mirror=plane) if snap else whole  # same count, by the check
         s, far = judge(whole, sample, seed)
         options.append(whole), sources.append("whole")
-        price = cost if whole_cost is None else whole_cost
-        worth.append(s + price * strength * len(whole) + FARTHEST_WEIGHT * far)
+        worth.append(s + row_cost * strength * len(whole) + FARTHEST_WEIGHT * far)
         if worth[-1] < worth[pick]:
             a, after, source = whole, s, "whole"
     info = {"mirror": None if plane is None else plane.to_dict(), "score": (before, after),
@@ -201,6 +205,12 @@ def from_boards(points, normals, plane=None, *, strength=1.0, seed=0, prune=True
     a, _ = complete_assembly(a, points, normals, mirror=plane, max_primitives=max_primitives, seed=seed,
                              cost=cost * strength)
     return a
+
+
+def _price(a, cost, row_cost):
+    """What ``a``'s primitives cost in the choice: ``row_cost`` each in a row (rows.py), ``cost`` the rest."""
+    rows = int(row_members(a).sum()) if ROWS and len(a) else 0
+    return cost * (len(a) - rows) + row_cost * rows
 
 
 def _in_pairs(a, plane):
