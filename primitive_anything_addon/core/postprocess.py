@@ -27,7 +27,8 @@
    With completion the answers are all snapped, the one with the least
    score + ``cost`` * count + ``FARTHEST_WEIGHT`` * largest gap kept (each primitive must
    pay for itself; those in a row of equal ones, rows.py, pay ``whole_cost``: a staircase's
-   open treads are structure, not detail, and would otherwise lose to one slab); then ``split`` (split.py) cuts the kept answer's primitives that span
+   open treads are structure, not detail, and would otherwise lose to one slab); then
+   ``split`` (split.py) cuts the kept answer's primitives that span
    several parts (one box over a seat and its legs) into one per part, where that lowers
    the same worth: nothing before it splits a primitive that covers its points; and
    ``solidify`` (solidify.py) makes solid primitives of touching plates that outline one
