@@ -210,7 +210,7 @@ def from_boards(points, normals, plane=None, *, strength=1.0, seed=0, prune=True
 
 def _price(a, cost, row_cost):
     """What ``a``'s primitives cost in the choice: ``row_cost`` each in a row (rows.py), ``cost`` the rest."""
-    rows = int(row_members(a).sum()) if ROWS and len(a) else 0
+    rows = int(row_members(a).sum()) if ROWS else 0
     return cost * (len(a) - rows) + row_cost * rows
 
 
