@@ -5,7 +5,7 @@ import pytest
 from primitive_anything_addon.core import pipeline
 from primitive_anything_addon.core.engine import load_model
 from primitive_anything_addon.core.fit import score
-from primitive_anything_addon.core.sampling import farthest_point_order, rng_of, sample_mesh_surface
+from primitive_anything_addon.core.sampling import sample_mesh_surface
 from primitive_anything_addon.core.tokenizer import decode
 
 CUBE_V = np.array([[x, y, z] for x in (-0.8, 0.8) for y in (-0.5, 0.5) for z in (-0.3, 0.3)], float)
@@ -21,10 +21,7 @@ def model(tiny_weights):
 @pytest.fixture(scope="module")
 def cloud(model):
     points, normals = sample_mesh_surface(CUBE_V, CUBE_F, 1024, seed=0)
-    rng = rng_of(0)
-    pick = rng.permutation(len(points))[: model.n_points]
-    sub = pick[farthest_point_order(points[pick], model.n_latents, rng)]
-    return points, normals, sub
+    return points, normals, pipeline.decoder_samples(points, model, 0)
 
 
 def test_one_attempt_is_the_plain_answer(model, cloud):

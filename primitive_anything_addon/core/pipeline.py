@@ -209,14 +209,19 @@ def abstract_points(points, normals, settings: Settings | None = None, model=Non
     model = model or load_model()
     timings = {}
     t = time.perf_counter()
-    rng = rng_of(settings.seed)
-    pick = rng.permutation(len(points))[: model.n_points]
-    order = farthest_point_order(points[pick], model.n_latents, rng)
-    sub = pick[order]
+    sub = decoder_samples(points, model, settings.seed)
     tokens, assembly = best_attempt(model, points, normals, sub, settings)
     timings["model"] = time.perf_counter() - t
     assembly = postprocess_stage(assembly, points, normals, settings, timings)
     return Result(assembly, assembly, np.eye(4), points, normals, tokens, timings)
+
+
+def decoder_samples(points, model, seed=0):
+    """Which of ``points`` the model reads: model.n_points of them at random, ordered so that
+    the first model.n_latents are farthest-point samples (its prefix queries).  -> (k,) index"""
+    rng = rng_of(seed)
+    pick = rng.permutation(len(points))[: model.n_points]
+    return pick[farthest_point_order(points[pick], model.n_latents, rng)]
 
 
 def best_attempt(model, points, normals, sub, settings):
