@@ -11,7 +11,8 @@ import pytest
 torch = pytest.importorskip("torch")
 
 from primitive_anything_addon.core.engine import load_model  # noqa: E402
-from training.data import TRAIN_SEED_BASE, VALIDATION_SEED, CorpusBatches, jitter_history, train_seed  # noqa: E402
+from training.data import (TRAIN_SEED_BASE, VALIDATION_SEED, CorpusBatches, jitter_history, own_history,  # noqa: E402
+                           train_seed)
 from training.export import main as export_main  # noqa: E402
 from training.loss import PrimitiveLoss, euler_to_matrix  # noqa: E402
 from training.model import ModelConfig, PrimitiveTransformer  # noqa: E402
@@ -65,6 +66,31 @@ def test_jittered_history_stays_in_range():
     moved = (out != rows)[..., 1:].any(-1).float().mean()
     assert 0.35 < float(moved) < 0.55  # about half the primitives, by a bin or two
     assert float((out - rows)[..., 1:4].abs().float().mean()) < 2.0
+
+
+def test_own_history_mixes_the_models_predictions_into_the_history():
+    torch.manual_seed(0)
+    cfg = ModelConfig(n_points=64, n_latents=8, max_primitives=24, width=32, depth=2, heads=4, fourier=2)
+    model = PrimitiveTransformer(cfg)
+    pts, nrm, rows, _ = next(iter(CorpusBatches(1, 4, 64, 8, 24, pool=1)))
+    assert own_history(model, pts, nrm, rows, 0.0) is rows
+    out = model(pts, nrm, rows)
+    guess = torch.cat([out["class"].argmax(-1, keepdim=True), out["t"].argmax(-1), out["r"].argmax(-1),
+                       out["s"].argmax(-1)], dim=-1)
+    assert torch.equal(own_history(model, pts, nrm, rows, 1.0), guess)  # every one the model's own
+    half = own_history(model, pts, nrm, rows, 0.5, torch.Generator().manual_seed(0))
+    assert half.shape == rows.shape and half.dtype == rows.dtype and not half.requires_grad
+    from_guess = (half == guess).all(-1) & (guess != rows).any(-1)
+    from_rows = (half == rows).all(-1) & (guess != rows).any(-1)
+    assert bool((from_guess | from_rows | (guess == rows).all(-1)).all())  # each row whole from one or the other
+    assert 0.3 < float(from_guess.sum()) / float((guess != rows).any(-1).sum()) < 0.7
+
+
+def test_a_run_with_its_own_history_trains(tmp_path):
+    out = str(tmp_path / "run")
+    train_main(["--out", out, "--steps", "3", "--val-every", "3", "--own-history", "0.3"] + TINY)
+    log = [json.loads(line) for line in open(os.path.join(out, "log.jsonl"))]
+    assert log[-1]["step"] == 3 and np.isfinite(log[-1]["val_loss"])
 
 
 def test_loss_decreases_on_a_fixed_batch():

@@ -97,6 +97,26 @@ def jitter_history(rows, p, generator=None):
     return torch.cat([rows[..., :1], t, r, s], dim=-1)
 
 
+@torch.no_grad()
+def own_history(model, points, normals, rows, p, generator=None):
+    """The primitives so far with a share p of them replaced by the model's own predictions.
+
+    Scheduled sampling in two passes (one teacher-forced pass without gradients, then the
+    trained pass reading the mixture): at inference the trunk reads what it emitted itself,
+    and bench/bench_history.py shows that a right history mostly fixes when to stop.  Each
+    prediction is the argmax of the cascaded heads at that step, each attribute given the
+    true ones before it (a greedy decoder's answer, short of decoding).  The targets stay
+    exact.  rows (B, n, 10) long -> the same, mixed.
+    """
+    if p <= 0:
+        return rows
+    out = model(points, normals, rows)
+    guess = torch.cat([out["class"].argmax(-1, keepdim=True), out["t"].argmax(-1), out["r"].argmax(-1),
+                       out["s"].argmax(-1)], dim=-1)
+    hit = torch.rand(rows.shape[:2] + (1,), generator=generator, device=rows.device) < p
+    return torch.where(hit, guess, rows)
+
+
 def validation_samples(count, n_points, max_primitives, offset=0):
     from training.corpus import make_sample
 

@@ -21,7 +21,7 @@ import torch
 import torch.distributed as dist
 
 from training.corpus.complexity import COUNT_BUCKETS, check_shares
-from training.data import CorpusBatches, collate, jitter_history, validation_samples
+from training.data import CorpusBatches, collate, jitter_history, own_history, validation_samples
 from training.export import import_weights
 from training.loss import PrimitiveLoss
 from training.model import ModelConfig, PrimitiveTransformer
@@ -42,6 +42,9 @@ def parse_args(argv=None):
     ap.add_argument("--data-seed", type=int, default=1)
     ap.add_argument("--history-noise", type=float, default=0.0,
                     help="share of the primitives so far the trunk reads jittered (data.jitter_history; 0 = exact)")
+    ap.add_argument("--own-history", type=float, default=0.0,
+                    help="share of the primitives so far the trunk reads as the model's own predictions "
+                         "(scheduled sampling, data.own_history; 0 = the truth)")
     ap.add_argument("--count-shares", type=float, nargs=3, metavar=("FEW", "SOME", "MANY"), default=None,
                     help="weights of the " + ", ".join(f"{lo}-{hi}" for lo, hi, _ in COUNT_BUCKETS)
                          + " primitive buckets in the training stream (default the paper's "
@@ -208,7 +211,8 @@ def main(argv=None):
         elapsed = elapsed_before + _clock(t_start, world, device)
         for g in opt.param_groups:
             g["lr"] = lr_at(step, args, elapsed)
-        loss, parts = loss_fn(ddp(pts, nrm, rows, jitter_history(rows, args.history_noise)), rows, lengths)
+        history = own_history(model, pts, nrm, jitter_history(rows, args.history_noise), args.own_history)
+        loss, parts = loss_fn(ddp(pts, nrm, rows, history), rows, lengths)
         opt.zero_grad(set_to_none=True)
         loss.backward()
         torch.nn.utils.clip_grad_norm_(model.parameters(), 1.0)
