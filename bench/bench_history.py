@@ -1,6 +1,6 @@
 """How much a right history helps the decoder: free decoding against decoding that continues the truth.
 
-    .venv/bin/python bench/bench_history.py                       # 60 tuning objects, half the truth given
+    .venv/bin/python bench/bench_history.py              # the first 60 tuning objects, half the truth given
     .venv/bin/python bench/bench_history.py --share 0.25 --json /tmp/history.json
 
 Training is teacher-forced: the trunk always reads the true primitives so far.  At inference it
@@ -8,13 +8,14 @@ reads its own, and a misplaced part early on may mislead every later step (expos
 each held-out corpus object (tuning seeds by default, as bench_pipeline.py's --first-seed 10700000)
 this decodes greedily twice from the same samples: once freely, once with the first ``--share`` of
 the object's true token rows forced (quantized, in the tokenizer's order) and the rest decoded.
-It reports, for both, the primitive count against the truth (the whole count within 30%; the count
-after the first k parts, k the forced ones, within 30% of the truth's after its first k; runs to
-the limit) and how far the parts after the first k lie from the input (mean distance from samples on
-each part to the nearest input sample, and the share of parts within ``PLACED``; the truth's own
-parts give the floor).  If the continuation of a true
-history is much better than free decoding, a decoder that reads its own answers more faithfully
-(scheduled sampling, longer training) is where the gain is; if not, it is perception.
+It reports, for both, the primitive count against the truth and how far the later parts lie from
+the input.  The count is reported three ways: the whole count within 30%; the count after the first
+k parts (k the forced ones) within 30% of the truth's after its first k; and the runs to the limit.
+The distance is the mean from samples on each part after the first k to the nearest input sample,
+with the share of parts within ``PLACED``; the truth's own parts give the floor.  If the
+continuation of a true history is much better than free decoding, the gain is in a decoder that
+reads its own answers more faithfully (scheduled sampling: training.train --own-history).  If not,
+the decoder misreads the shape.
 """
 from __future__ import annotations
 
