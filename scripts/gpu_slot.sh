@@ -11,6 +11,8 @@
 #     OUT=/tmp/gpu_smoke MINUTES=0.3 WORKERS=1 BATCH=8 PYTHON=.venv/bin/python bash scripts/gpu_slot.sh
 #   the same with a larger encoder, from the bundled weights (their size otherwise):
 #     OUT=/tmp/gpu_smoke MINUTES=0.3 WORKERS=1 BATCH=8 REENCODE="1024 128" PYTHON=.venv/bin/python bash scripts/gpu_slot.sh
+#   and with scheduled sampling (bench/bench_history.py: a right history fixes much of the count):
+#     OUT=/tmp/gpu_smoke MINUTES=0.3 WORKERS=1 BATCH=8 OWN_HISTORY=0.25 PYTHON=.venv/bin/python bash scripts/gpu_slot.sh
 #
 # Why a new run and not a resume: the main run's cosine schedule is spent (its rate is at the
 # floor), and a slot is worth many CPU hours, so it gets its own warm-up and cosine.  Data seed 2
@@ -23,6 +25,7 @@ MINUTES=${MINUTES:-8}                              # training time; export and c
 WORKERS=${WORKERS:-$(( $(nproc) > 3 ? $(nproc) - 2 : 1 ))}  # corpus generation is the CPU side's work
 BATCH=${BATCH:-128}
 REENCODE=${REENCODE:-}                             # e.g. "1024 128": more points through more queries (train.py --reencode)
+OWN_HISTORY=${OWN_HISTORY:-}                       # e.g. 0.25: scheduled sampling (train.py --own-history)
 # the main run's checkpoint when carried, else the bundled weights (in git; fp16, fresh optimizer)
 INIT=${INIT:-$( [ -f runs/main/ckpt.pt ] && echo runs/main/ckpt.pt || echo primitive_anything_addon/weights )}
 export PYTHONUNBUFFERED=1
@@ -32,7 +35,7 @@ mkdir -p "$OUT/run"
 "$PYTHON" -c "import torch; print('torch', torch.__version__, 'cuda', torch.cuda.is_available())"
 "$PYTHON" -m training.train --out "$OUT/run" --init-from "$INIT" --minutes "$MINUTES" --steps 1000000 \
     --batch "$BATCH" --lr 3e-4 --warmup 300 --workers "$WORKERS" --data-seed 2 --val-every 500 \
-    --ckpt-minutes 2 ${REENCODE:+--reencode $REENCODE} 2>&1 | tr '\r' '\n' | grep -v '^ *[0-9]*%|' | tee "$OUT/train.log"
+    --ckpt-minutes 2 ${REENCODE:+--reencode $REENCODE} ${OWN_HISTORY:+--own-history $OWN_HISTORY} 2>&1 | tr '\r' '\n' | grep -v '^ *[0-9]*%|' | tee "$OUT/train.log"
 "$PYTHON" -m training.export "$OUT/run/ckpt.pt" --out "$OUT/weights"
 cp "$OUT/run/log.jsonl" "$OUT/run/config.json" "$OUT/"
 rm -f "$OUT/run/ckpt.pt" "$OUT/run/"*.tmp  # 45 MB: over what comes back; the exported weights do
