@@ -66,11 +66,9 @@ def part_distances(rows, points, seed=0):
 
 def measure(model, vertices, faces, truth, share, max_primitives, seed=0):
     """One object -> dict of counts and part distances, free and forced."""
-    _, _, M = pipeline.prepare_mesh(vertices, faces)  # the frame the samples are in
-    settings = pipeline.Settings(refine=False, symmetry=False, snap=False, seed=seed)
-    res = pipeline.abstract_mesh(vertices, faces, settings, model)
-    sub = pipeline.decoder_samples(res.points, model, seed)
-    p, n = res.points[sub], res.normals[sub]
+    points, normals, M = pipeline.input_samples(vertices, faces, pipeline.Settings(seed=seed))
+    sub = pipeline.decoder_samples(points, model, seed)
+    p, n = points[sub], normals[sub]
     true_rows = tokenizer.encode(truth.transformed(M))
     k = int(round(share * len(true_rows)))
     free = model.generate(p, n, DecodeOptions(max_primitives=max_primitives))
@@ -83,7 +81,7 @@ def measure(model, vertices, faces, truth, share, max_primitives, seed=0):
         # prefix alone cannot put a count within 30%, and free decoding is judged the same way
         row[f"{name}_later_within_30"] = count_within_30(max(0, len(rows) - k), len(true_rows) - k)
         row[f"{name}_at_limit"] = float(len(rows) >= max_primitives)
-        d = part_distances(rows[k:], res.points)
+        d = part_distances(rows[k:], points)
         row[f"{name}_distance"] = float(d.mean()) if len(d) else float("nan")
         row[f"{name}_placed"] = float((d < PLACED).mean()) if len(d) else float("nan")
     return row

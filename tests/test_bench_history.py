@@ -20,10 +20,9 @@ def humanoid():
     # a tuning object of 8 parts, as test_bench_oracle uses
     name, v, f, truth = next(synthetic_inputs(1, 10_700_003))
     model = load_model()
-    res = pipeline.abstract_mesh(v, f, pipeline.Settings(refine=False, symmetry=False, snap=False), model)
-    sub = pipeline.decoder_samples(res.points, model, 0)
-    _, _, M = pipeline.prepare_mesh(v, f)
-    return model, res.points[sub], res.normals[sub], tokenizer.encode(truth.transformed(M)), (v, f, truth)
+    points, normals, M = pipeline.input_samples(v, f, pipeline.Settings())
+    sub = pipeline.decoder_samples(points, model, 0)
+    return model, points[sub], normals[sub], tokenizer.encode(truth.transformed(M)), (v, f, truth)
 
 
 def test_no_history_is_free_greedy_decoding(humanoid):

@@ -184,6 +184,20 @@ def abstract_mesh(vertices, faces, settings: Settings | None = None, model=None)
     settings = settings or Settings()
     settings.check()
     t0 = time.perf_counter()
+    points, normals, M = input_samples(vertices, faces, settings)
+    sampling = time.perf_counter() - t0
+    result = abstract_points(points, normals, settings, model)
+    result.timings["sampling"] = sampling
+    result.matrix = M
+    result.assembly = result.normalized.transformed(np.linalg.inv(M))
+    return result
+
+
+def input_samples(vertices, faces, settings: Settings):
+    """The mesh's surface samples in the model frame, as abstract_mesh reads them.
+
+    -> points (n, 3), normals (n, 3), M (4x4, input coordinates -> model frame)
+    """
     v, f, M = prepare_mesh(vertices, faces)
     count = max(settings.n_points, DENSE_SAMPLES) if settings.outer_only else settings.n_points
     try:
@@ -193,12 +207,7 @@ def abstract_mesh(vertices, faces, settings: Settings | None = None, model=None)
     if settings.outer_only:  # samples are i.i.d., so the first kept ones are a fair subset
         keep = outer_surface_mask(points)
         points, normals = points[keep][: settings.n_points], normals[keep][: settings.n_points]
-    sampling = time.perf_counter() - t0
-    result = abstract_points(points, normals, settings, model)
-    result.timings["sampling"] = sampling
-    result.matrix = M
-    result.assembly = result.normalized.transformed(np.linalg.inv(M))
-    return result
+    return points, normals, M
 
 
 def abstract_points(points, normals, settings: Settings | None = None, model=None) -> Result:
