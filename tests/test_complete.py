@@ -243,6 +243,23 @@ def test_one_box_over_a_table_is_replaced():
     assert nearest(p, ref)[1].max() < 0.1 and nearest(ref, p)[1].max() < 0.1
 
 
+def test_three_boxes_over_three_tables_are_all_replaced():
+    """Each box hides a table's legs inside it, so no round sees anything uncovered: only
+    replacements help, and one before and one after the rounds leave a box over one table."""
+    tops, legs = [], []
+    for cx in (-0.6, 0.0, 0.6):
+        tops.append([cx, 0, 0.33])
+        legs += [[cx + x, y, -0.05] for x in (0.22, -0.22) for y in (0.22, -0.22)]
+    truth = Assembly([0] * 15, tops + legs, np.zeros((15, 3)), [[0.25, 0.25, 0.025]] * 3 + [[0.025, 0.025, 0.35]] * 12)
+    pts, nrm = cloud(truth)
+    ref = cloud(truth, 4000, 8)[0]
+    boxes = Assembly([0] * 3, [[-0.6, 0, 0], [0, 0, 0], [0.6, 0, 0]], np.zeros((3, 3)), [[0.25, 0.25, 0.37]] * 3)
+    out, _ = complete(boxes, pts, nrm)
+    assert chamfer(out, ref) < chamfer(truth, ref) + 0.005  # one table left as a box: + 0.03
+    for leg in truth.translation[3:, :2]:
+        assert np.linalg.norm(out.translation[:, :2] - leg, axis=1).min() < 0.05
+
+
 def test_an_answer_from_the_points_alone_competes(monkeypatch):
     """Besides the decoded answer (completed), one built from the points alone is a candidate;
     the one with the least score + cost * count is kept."""

@@ -7,7 +7,7 @@ what is there, so a region of the input can stay bare.  Completion fills it:
     fuller, info = complete(assembly, points, normals)                # model frame
     fuller, info = complete(assembly, points, normals, mirror=plane)  # stays exactly symmetric
 
-First ``REPLACE`` times the worst primitive (its surface on average farther than ``gap``
+First up to ``REPLACE`` times the worst primitive (its surface on average farther than ``gap``
 from the input, the largest share of the union -> input score: a decoded box spanning a
 whole U shape or a table's legs) is removed and its points are completed afresh (before the
 rounds: filling the gaps around such a box leaves fragments that outlive it).  Then each
@@ -63,12 +63,17 @@ SPLIT_POINTS = 1024  # a cluster is split on at most this many of its points
 MIN_GAIN = 1e-3  # a round must lower the score by this fraction
 FIT_POINTS = 256  # a cluster is fitted on at most this many of its points (drawn with ``seed``)
 ORIENT_TURNS = 9  # angles tried per axis when shrinking the oriented box
-REPLACE = 1  # worst-primitive replacements tried before the rounds
+# Worst-primitive replacements tried before and after the rounds.  Three rather than one: the
+# decoded start decides which local minimum completion ends in (one replacement left a
+# fandisk's coarser decoded answer at 20 boxes, CD 0.049; three bring it to 25, 0.036).  On the
+# 160 tuning objects CD -0.0004 and IoU +0.006, on the 200 test objects SC +0.012, all beyond
+# noise, for 12-30% more post-processing time (docs/experiments.md).
+REPLACE = 3
 MIN_FAR_POINTS = 5  # a cluster this far from the union ...
 FAR_GAP = 0.06  # ... (model frame) is completed below MIN_CLUSTER
 GAP_WEIGHT = 0.05  # replacements and rounds are judged on score + cost * count + this * fit.farthest
 OVERHANG = 0.07  # a primitive whose outer surface reaches this far from 4096 input points is replaced ...
-REPLACE_AFTER = 1  # ... once after the rounds (3: HD 0.078 not 0.080 on held-out objects, 12% slower)
+REPLACE_AFTER = 3  # ... after the rounds
 MAX_POINTS = 4096  # larger inputs are subsampled (with ``seed``): the search needs shape, not density
 
 
