@@ -204,3 +204,39 @@ def test_a_new_run_can_read_more_points_through_more_queries(tmp_path):
     assert all(b["model"][k].shape == a["model"][k].shape for k in a["model"])
     with pytest.raises(SystemExit):  # a new model has --n-points and --n-latents for that
         train_main(["--out", str(tmp_path / "c"), "--steps", "1", "--reencode", "96", "12"] + TINY)
+
+
+def test_validation_is_the_same_draw_every_time_and_evaluate_pairs_models(tmp_path, capsys):
+    """The Chamfer term's Gumbel noise is seeded in validation, so two checkpoints compare on the
+    same draws, and training's own random stream is not moved by a validation."""
+    from training.data import validation_samples
+    from training.evaluate import main as evaluate_main
+    from training.train import validate
+
+    torch.manual_seed(0)
+    cfg = ModelConfig(n_points=64, n_latents=8, max_primitives=24, width=32, depth=2, heads=4, fourier=2)
+    model, loss_fn = PrimitiveTransformer(cfg), PrimitiveLoss(chamfer_weight=2.0)
+    val = validation_samples(4, 64, 24)
+    cpu = torch.device("cpu")
+    state = torch.get_rng_state()
+    a, b = validate(model, loss_fn, val, 8, cpu), validate(model, loss_fn, val, 8, cpu)
+    assert torch.equal(torch.get_rng_state(), state)
+    assert a == b
+    assert validate(model, loss_fn, val, 8, cpu, seed=1)["cd"] != a["cd"]  # another draw, not a constant
+
+    path = str(tmp_path / "tiny.pt")
+    torch.save({"config": cfg.to_dict(), "model": model.state_dict()}, path)
+    assert evaluate_main([path, path, "--seeds", "3", "--val-count", "4"]) == 0
+    rows = capsys.readouterr().out.strip().splitlines()[2:]
+    assert len(rows) == 2 and "+0.0000 [+0.0000, +0.0000]" in rows[1]  # the same model, the same draws
+    assert f"| {a['loss']:.4f} |" in rows[0]  # seed 0 is the number train.py logs
+    export_dir = str(tmp_path / "w")
+    from training.export import export_model
+
+    export_model(model, export_dir, {"steps": 0})
+    assert evaluate_main([export_dir, "--seeds", "2", "--val-count", "4", "--record"]) == 0
+    kept = json.load(open(os.path.join(export_dir, "model.json")))["training"]["validation_over_seeds"]
+    assert kept["seeds"] == 2 and kept["loss"] > 0 and set(kept) >= {"loss_sd", "cd", "eos"}
+    assert load_model(export_dir).config["width"] == 32  # the engine still reads the folder
+    assert evaluate_main([str(tmp_path / "missing")]) == 2
+    assert "no weights folder or checkpoint" in capsys.readouterr().err

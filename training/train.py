@@ -104,16 +104,23 @@ def device_for(rank):
 
 
 @torch.no_grad()
-def validate(model, loss_fn, val, n_latents, device):
-    """Teacher-forced validation loss (and per-part losses) on fixed held-out samples."""
+def validate(model, loss_fn, val, n_latents, device, seed=0):
+    """Teacher-forced validation loss (and per-part losses) on fixed held-out samples.
+
+    The Chamfer term draws Gumbel noise; unseeded, it moved the loss by +-0.03 between two
+    evaluations of one model, more than a segment's gain.  A fixed seed makes two checkpoints
+    comparable; training's own random stream is left where it was.
+    """
     model.eval()
     totals, count = {}, 0
-    for i in range(0, len(val), 16):
-        pts, nrm, rows, lengths = (t.to(device) for t in collate(val[i : i + 16], n_latents))
-        loss, parts = loss_fn(model(pts, nrm, rows), rows, lengths)
-        for k, v in {"loss": float(loss), **parts}.items():
-            totals[k] = totals.get(k, 0.0) + v * len(lengths)
-        count += len(lengths)
+    with torch.random.fork_rng(devices=[device] if device.type == "cuda" else []):
+        torch.manual_seed(seed)
+        for i in range(0, len(val), 16):
+            pts, nrm, rows, lengths = (t.to(device) for t in collate(val[i : i + 16], n_latents))
+            loss, parts = loss_fn(model(pts, nrm, rows), rows, lengths)
+            for k, v in {"loss": float(loss), **parts}.items():
+                totals[k] = totals.get(k, 0.0) + v * len(lengths)
+            count += len(lengths)
     model.train()
     return {k: v / count for k, v in totals.items()}
 
