@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # One GPU slot: a new run that starts from the main run's weights, trains for MINUTES on the
-# GPU with many loader processes, and writes the exported weights and the logs to $OUT.
+# GPU with many loader processes, and writes the exported weights, the logs and the paired
+# validation loss against the bundled weights (evaluate.md) to $OUT.
 #
 #   device run, from this checkout (the checkpoint is gitignored, so it is carried when there is
 #   one; without it the slot starts from the bundled weights in git):
@@ -37,6 +38,10 @@ mkdir -p "$OUT/run"
     --batch "$BATCH" --lr 3e-4 --warmup 300 --workers "$WORKERS" --data-seed 2 --val-every 500 \
     --ckpt-minutes 2 ${REENCODE:+--reencode $REENCODE} ${OWN_HISTORY:+--own-history $OWN_HISTORY} 2>&1 | tr '\r' '\n' | grep -v '^ *[0-9]*%|' | tee "$OUT/train.log"
 "$PYTHON" -m training.export "$OUT/run/ckpt.pt" --out "$OUT/weights"
+# train.log's validation losses are seed 0's draw; the mean of 8 seeded draws goes into model.json, and
+# the paired comparison with the bundled weights (when both read the same points) into evaluate.md
+"$PYTHON" -m training.evaluate "$OUT/weights" --seeds 8 --record > /dev/null
+"$PYTHON" -m training.evaluate primitive_anything_addon/weights "$OUT/weights" --seeds 8 > "$OUT/evaluate.md" 2>&1 || true
 cp "$OUT/run/log.jsonl" "$OUT/run/config.json" "$OUT/"
 rm -f "$OUT/run/ckpt.pt" "$OUT/run/"*.tmp  # 45 MB: over what comes back; the exported weights do
 ls -la "$OUT" "$OUT/weights"
