@@ -18,19 +18,16 @@ import torch
 
 from primitive_anything_addon.core.engine import CONFIG_FILE
 from training.data import validation_samples
-from training.export import import_weights
+from training.export import load_start
 from training.loss import PrimitiveLoss
 from training.model import ModelConfig, PrimitiveTransformer
 from training.train import validate
 
 
 def load(path):
-    if os.path.isdir(path):
-        start = import_weights(path)
-    elif os.path.isfile(path):
-        start = torch.load(path, map_location="cpu", weights_only=False)
-    else:
+    if not os.path.exists(path):
         raise FileNotFoundError(f"{path}: no weights folder or checkpoint there")
+    start = load_start(path)
     model = PrimitiveTransformer(ModelConfig(**start["config"]))
     model.load_state_dict(start["model"])
     return model

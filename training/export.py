@@ -63,6 +63,13 @@ def import_weights(directory):
     return {"config": meta["model"], "model": state, "step": training.get("steps", 0), "training_info": training}
 
 
+def load_start(path):
+    """A torch checkpoint or an exported weights folder, as a checkpoint dict (config, model, step)."""
+    if os.path.isdir(path):
+        return import_weights(path)
+    return torch.load(path, map_location="cpu", weights_only=False)
+
+
 def _as_module(command):
     """sys.argv[0] under ``python -m`` is the script's path; write the command as typed."""
     script, _, rest = command.partition(" ")

@@ -22,7 +22,7 @@ import torch.distributed as dist
 
 from training.corpus.complexity import COUNT_BUCKETS, check_shares
 from training.data import CorpusBatches, collate, jitter_history, own_history, validation_samples
-from training.export import import_weights
+from training.export import load_start
 from training.loss import PrimitiveLoss
 from training.model import ModelConfig, PrimitiveTransformer
 
@@ -159,10 +159,7 @@ def main(argv=None):
     ckpt = torch.load(ckpt_path, map_location="cpu", weights_only=False) if os.path.exists(ckpt_path) else None
     start = None  # weights a new run starts from (--init-from); a resumed run ignores them
     if args.init_from and not ckpt:
-        if os.path.isdir(args.init_from):  # exported weights (model.json + model.npz)
-            start = import_weights(args.init_from)
-        else:
-            start = torch.load(args.init_from, map_location="cpu", weights_only=False)
+        start = load_start(args.init_from)  # a checkpoint or exported weights (model.json + model.npz)
         cfg = ModelConfig(**start["config"])
         if args.reencode:
             cfg = replace(cfg, n_points=args.reencode[0], n_latents=args.reencode[1])
