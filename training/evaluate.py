@@ -21,7 +21,7 @@ from training.data import validation_samples
 from training.export import load_start
 from training.loss import PrimitiveLoss
 from training.model import ModelConfig, PrimitiveTransformer
-from training.train import validate
+from training.train import CHAMFER_WEIGHT, VAL_COUNT, validate
 
 
 def load(path):
@@ -33,7 +33,7 @@ def load(path):
     return model
 
 
-def evaluate(paths, seeds=8, val_count=64, chamfer_weight=2.0):
+def evaluate(paths, seeds=8, val_count=VAL_COUNT, chamfer_weight=CHAMFER_WEIGHT):
     """-> [(path, {part: (seeds,) array})] for each model, on the same samples and draws."""
     models = [load(p) for p in paths]
     cfg = models[0].cfg
@@ -83,8 +83,8 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description="validation loss of trained weights, over several Gumbel seeds")
     ap.add_argument("weights", nargs="+", help="exported weights folders or torch checkpoints; the first is the baseline")
     ap.add_argument("--seeds", type=int, default=8, help="Gumbel seeds (0..N-1), the same for every model")
-    ap.add_argument("--val-count", type=int, default=64, help="held-out samples, as train.py --val-count")
-    ap.add_argument("--chamfer-weight", type=float, default=2.0, help="as train.py --chamfer-weight")
+    ap.add_argument("--val-count", type=int, default=VAL_COUNT, help="held-out samples, as train.py --val-count")
+    ap.add_argument("--chamfer-weight", type=float, default=CHAMFER_WEIGHT, help="as train.py --chamfer-weight")
     ap.add_argument("--threads", type=int, default=0, help="torch threads (0 = torch default)")
     ap.add_argument("--record", action="store_true", help="write each folder's result into its model.json")
     args = ap.parse_args(argv)

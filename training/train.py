@@ -27,6 +27,8 @@ from training.loss import PrimitiveLoss
 from training.model import ModelConfig, PrimitiveTransformer
 
 RESUME_JUMP = 1_000_000  # sample indices skipped at each resume, so no sample is seen twice
+CHAMFER_WEIGHT = 2.0  # the loss's weight on the Chamfer term (the bundled weights' setting); training.evaluate too
+VAL_COUNT = 64  # held-out validation samples
 
 
 def parse_args(argv=None):
@@ -38,7 +40,7 @@ def parse_args(argv=None):
     ap.add_argument("--lr", type=float, default=6e-4)
     ap.add_argument("--warmup", type=int, default=200)
     ap.add_argument("--weight-decay", type=float, default=0.05)
-    ap.add_argument("--chamfer-weight", type=float, default=2.0)
+    ap.add_argument("--chamfer-weight", type=float, default=CHAMFER_WEIGHT)
     ap.add_argument("--data-seed", type=int, default=1)
     ap.add_argument("--history-noise", type=float, default=0.0,
                     help="share of the primitives so far the trunk reads jittered (data.jitter_history; 0 = exact)")
@@ -51,7 +53,7 @@ def parse_args(argv=None):
                          + " ".join(f"{p:g}" for _, _, p in COUNT_BUCKETS) + "; validation keeps the paper's)")
     ap.add_argument("--workers", type=int, default=1, help="data loader processes per training process")
     ap.add_argument("--val-every", type=int, default=250)
-    ap.add_argument("--val-count", type=int, default=64)
+    ap.add_argument("--val-count", type=int, default=VAL_COUNT)
     ap.add_argument("--ckpt-minutes", type=float, default=5)
     ap.add_argument("--threads", type=int, default=0, help="torch threads (0 = torch default)")
     ap.add_argument("--backend", default=None, help="DDP backend (default: nccl on GPU, gloo on CPU)")
