@@ -240,3 +240,14 @@ def test_validation_is_the_same_draw_every_time_and_evaluate_pairs_models(tmp_pa
     assert load_model(export_dir).config["width"] == 32  # the engine still reads the folder
     assert evaluate_main([str(tmp_path / "missing")]) == 2
     assert "no weights folder or checkpoint" in capsys.readouterr().err
+
+
+def test_a_run_leaves_no_progress_thread_behind(tmp_path):
+    """tqdm's monitor thread, once started, lives as long as the process; in the test run it woke
+    beside bpy's operators and crashed the process (blender_tests run after these)."""
+    import threading
+
+    tqdm = pytest.importorskip("tqdm")
+    train_main(["--out", str(tmp_path / "run"), "--steps", "2", "--val-every", "2"] + TINY)
+    assert not tqdm.tqdm._instances
+    assert not [t for t in threading.enumerate() if type(t).__name__ == "TMonitor" and t.is_alive()]

@@ -209,48 +209,51 @@ def main(argv=None):
 
     segment_start, t_start, t_ckpt = step, time.time(), time.time()
     seen, t_rate, loss_avg = 0, time.time(), None
-    bar = _progress(args.steps, step, rank)
-    for pts, nrm, rows, lengths in loader:
-        if step >= args.steps:
-            break
-        pts, nrm, rows, lengths = (t.to(device, non_blocking=True) for t in (pts, nrm, rows, lengths))
-        elapsed = elapsed_before + _clock(t_start, world, device)
-        for g in opt.param_groups:
-            g["lr"] = lr_at(step, args, elapsed)
-        history = own_history(model, pts, nrm, jitter_history(rows, args.history_noise), args.own_history)
-        loss, parts = loss_fn(ddp(pts, nrm, rows, history), rows, lengths)
-        opt.zero_grad(set_to_none=True)
-        loss.backward()
-        torch.nn.utils.clip_grad_norm_(model.parameters(), 1.0)
-        opt.step()
-        step += 1
-        seen += len(lengths) * world
-        value = float(loss.detach())
-        loss_avg = value if loss_avg is None else 0.98 * loss_avg + 0.02 * value
-        out_of_time = bool(args.minutes) and elapsed > args.minutes * 60
-        if rank != 0:
-            if out_of_time:
+    bar, close_bar = _progress(args.steps, step, rank)
+    try:
+        for pts, nrm, rows, lengths in loader:
+            if step >= args.steps:
                 break
-            continue
-        rate = seen / max(1e-9, time.time() - t_rate)
-        bar(step, f"loss {loss_avg:.3f} cd {parts['cd']:.4f} {rate:.1f} samples/s")
-        record = None
-        if step % 50 == 0:
-            record = {"step": step, "loss": loss_avg, **parts, "lr": opt.param_groups[0]["lr"], "samples_per_s": rate, "elapsed_s": time.time() - t_start}
-        if step % args.val_every == 0 or step == args.steps or out_of_time:  # the last weights get scores too
-            v = validate(model, loss_fn, val, cfg.n_latents, device)
-            record = {**(record or {"step": step}), **{"val_" + k: x for k, x in v.items()}}
-            info = {**origin, "steps": step, "data_seed": args.data_seed, "batch": args.batch * world, "samples_per_s": rate, "validation": v}
-            print(f"\nstep {step} val " + " ".join(f"{k} {x:.4f}" for k, x in v.items()), flush=True)
-        if record:
-            with open(log_path, "a") as fh:
-                fh.write(json.dumps(record) + "\n")
-        if time.time() - t_ckpt > args.ckpt_minutes * 60 or step == args.steps or out_of_time:
-            save(ckpt_path, model, opt, step, args, data_base, segment_start, info, elapsed_before + time.time() - t_start)
-            t_ckpt = time.time()
-        if out_of_time:
-            print(f"\ntime limit reached at step {step}", flush=True)
-            break
+            pts, nrm, rows, lengths = (t.to(device, non_blocking=True) for t in (pts, nrm, rows, lengths))
+            elapsed = elapsed_before + _clock(t_start, world, device)
+            for g in opt.param_groups:
+                g["lr"] = lr_at(step, args, elapsed)
+            history = own_history(model, pts, nrm, jitter_history(rows, args.history_noise), args.own_history)
+            loss, parts = loss_fn(ddp(pts, nrm, rows, history), rows, lengths)
+            opt.zero_grad(set_to_none=True)
+            loss.backward()
+            torch.nn.utils.clip_grad_norm_(model.parameters(), 1.0)
+            opt.step()
+            step += 1
+            seen += len(lengths) * world
+            value = float(loss.detach())
+            loss_avg = value if loss_avg is None else 0.98 * loss_avg + 0.02 * value
+            out_of_time = bool(args.minutes) and elapsed > args.minutes * 60
+            if rank != 0:
+                if out_of_time:
+                    break
+                continue
+            rate = seen / max(1e-9, time.time() - t_rate)
+            bar(step, f"loss {loss_avg:.3f} cd {parts['cd']:.4f} {rate:.1f} samples/s")
+            record = None
+            if step % 50 == 0:
+                record = {"step": step, "loss": loss_avg, **parts, "lr": opt.param_groups[0]["lr"], "samples_per_s": rate, "elapsed_s": time.time() - t_start}
+            if step % args.val_every == 0 or step == args.steps or out_of_time:  # the last weights get scores too
+                v = validate(model, loss_fn, val, cfg.n_latents, device)
+                record = {**(record or {"step": step}), **{"val_" + k: x for k, x in v.items()}}
+                info = {**origin, "steps": step, "data_seed": args.data_seed, "batch": args.batch * world, "samples_per_s": rate, "validation": v}
+                print(f"\nstep {step} val " + " ".join(f"{k} {x:.4f}" for k, x in v.items()), flush=True)
+            if record:
+                with open(log_path, "a") as fh:
+                    fh.write(json.dumps(record) + "\n")
+            if time.time() - t_ckpt > args.ckpt_minutes * 60 or step == args.steps or out_of_time:
+                save(ckpt_path, model, opt, step, args, data_base, segment_start, info, elapsed_before + time.time() - t_start)
+                t_ckpt = time.time()
+            if out_of_time:
+                print(f"\ntime limit reached at step {step}", flush=True)
+                break
+    finally:
+        close_bar()
     if world > 1:
         dist.barrier()
         dist.destroy_process_group()
@@ -268,22 +271,30 @@ def _clock(t_start, world, device):
 
 
 def _progress(total, start, rank):
-    """A one-line progress bar on stderr (tqdm when available)."""
+    """A one-line progress bar on stderr (tqdm when available) -> (update, close).
+
+    No tqdm monitor thread: once started it lives as long as the process (closing the bar does
+    not end it), and in the test run it woke beside bpy's operators and crashed the process.
+    The bar is refreshed by hand every 10 steps, which is all the monitor would have done.
+    """
+    def nothing():
+        return None
+
     if rank != 0:
-        return lambda step, text: None
+        return (lambda step, text: None), nothing
     try:
         from tqdm import tqdm
-
-        bar = tqdm(total=total, initial=start, dynamic_ncols=True, mininterval=5)
-
-        def update(step, text):
-            bar.n = step
-            bar.set_postfix_str(text, refresh=False)
-            bar.refresh() if step % 10 == 0 else None
-
-        return update
     except ImportError:
-        return lambda step, text: print(f"step {step}/{total} {text}", flush=True) if step % 50 == 0 else None
+        return (lambda step, text: print(f"step {step}/{total} {text}", flush=True) if step % 50 == 0 else None), nothing
+    tqdm.monitor_interval = 0  # before the first bar: no monitor thread is started
+    bar = tqdm(total=total, initial=start, dynamic_ncols=True, mininterval=5)
+
+    def update(step, text):
+        bar.n = step
+        bar.set_postfix_str(text, refresh=False)
+        bar.refresh() if step % 10 == 0 else None
+
+    return update, bar.close
 
 
 if __name__ == "__main__":
