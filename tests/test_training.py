@@ -148,6 +148,25 @@ def test_a_new_run_can_start_from_another_runs_weights(tmp_path):
     assert c["step"] == 3 and c["training_info"]["init_from"]["step"] == 3
 
 
+def test_exported_weights_count_every_run_they_started_from(tmp_path):
+    """model.json's own steps and minutes are the last run's; its lineage sums the chain."""
+    a, b, c = (str(tmp_path / n) for n in "abc")
+    train_main(["--out", a, "--steps", "3", "--val-every", "3"] + TINY)
+    export_main([os.path.join(a, "ckpt.pt"), "--out", str(tmp_path / "wa")])
+    # one run starts from the exported folder, the next from that run's checkpoint
+    train_main(["--out", b, "--steps", "2", "--val-every", "2", "--data-seed", "2", "--init-from", str(tmp_path / "wa")] + TINY)
+    train_main(["--out", c, "--steps", "4", "--val-every", "2", "--data-seed", "3",
+                "--init-from", os.path.join(b, "ckpt.pt")] + TINY)
+    export_main([os.path.join(c, "ckpt.pt"), "--out", str(tmp_path / "wc")])
+    training = load_model(str(tmp_path / "wc")).meta["training"]
+    batch = training["batch"]
+    assert training["steps"] == 4
+    total = training["lineage"]
+    assert (total["runs"], total["steps"], total["samples"]) == (3, 9, 9 * batch)
+    minutes = [torch.load(os.path.join(d, "ckpt.pt"), weights_only=False)["elapsed_s"] / 60 for d in (a, b, c)]
+    assert total["training_minutes"] == pytest.approx(sum(minutes), abs=0.3)
+
+
 def test_a_new_run_can_start_from_exported_weights(tmp_path):
     """The checkpoint can be lost (it is not in git); the bundled fp16 weights are enough."""
     from training.export import import_weights

@@ -70,6 +70,27 @@ def load_start(path):
     return torch.load(path, map_location="cpu", weights_only=False)
 
 
+def lineage(info):
+    """Totals over a run and every run it started from (--init-from), oldest last.
+
+    A run's own ``steps`` and ``training_minutes`` count only that run; what the weights have
+    been through is the sum down the chain.  -> {"runs", "steps", "samples", "training_minutes"}
+    (minutes None when a run in the chain did not record them).
+    """
+    runs, steps, samples, minutes = 0, 0, 0, 0.0
+    while info:
+        runs += 1
+        steps += int(info.get("steps") or 0)
+        samples += int(info.get("steps") or 0) * int(info.get("batch") or 0)
+        if minutes is not None and info.get("training_minutes") is not None:
+            minutes += float(info["training_minutes"])
+        else:
+            minutes = None
+        info = (info.get("init_from") or {}).get("training_info")
+    return {"runs": runs, "steps": steps, "samples": samples,
+            "training_minutes": None if minutes is None else round(minutes, 1)}
+
+
 def _as_module(command):
     """sys.argv[0] under ``python -m`` is the script's path; write the command as typed."""
     script, _, rest = command.partition(" ")
@@ -99,6 +120,7 @@ def main(argv=None):
         segments = run.get("segments") or [{"command": run.get("command") or "", "start_step": 0}]
         info["segments"] = [{**seg, "command": _as_module(seg["command"])} for seg in segments]
         info["command"] = info["segments"][-1]["command"]
+    info["lineage"] = lineage(info)
     meta = export_model(model, args.out, info)
     print(f"wrote {args.out}: {meta['parameters']:,} parameters")
 

@@ -165,8 +165,11 @@ def main(argv=None):
         cfg = ModelConfig(**start["config"])
         if args.reencode:
             cfg = replace(cfg, n_points=args.reencode[0], n_latents=args.reencode[1])
-        info = {"init_from": {"checkpoint": args.init_from, "step": start["step"],
-                              "training_info": start.get("training_info", {})}}
+        start_info = dict(start.get("training_info") or {})
+        if "elapsed_s" in start:  # a checkpoint keeps its minutes beside its info; export folds them in
+            start_info.setdefault("training_minutes", round(start["elapsed_s"] / 60, 1))
+            start_info["steps"] = start["step"]
+        info = {"init_from": {"checkpoint": args.init_from, "step": start["step"], "training_info": start_info}}
     if ckpt:
         cfg = ModelConfig(**ckpt["config"])  # the run's model is fixed by its first segment
         step = ckpt["step"]
