@@ -71,7 +71,7 @@ def load_start(path):
 
 
 def lineage(info):
-    """Totals over a run and every run it started from (--init-from), oldest last.
+    """Totals over a run and the chain of runs it started from (--init-from, recorded under init_from).
 
     A run's own ``steps`` and ``training_minutes`` count only that run; what the weights have
     been through is the sum down the chain.  -> {"runs", "steps", "samples", "training_minutes"}
