@@ -51,3 +51,28 @@ def test_the_stage_can_report_which_answer_it_kept():
     assert details["source"] in details["options"]
     assert details["primitives"][1] == len(out)
     assert set(details["worth"]) == set(details["options"])
+
+
+
+def test_the_price_falls_with_the_decoders_own_count():
+    from primitive_anything_addon.core.pipeline import count_price_factor
+
+    rule = (8, 0.5)
+    assert count_price_factor(3, rule) == 1.0 and count_price_factor(8, rule) == 1.0
+    assert count_price_factor(32, rule) == pytest.approx(0.5)
+    factors = [count_price_factor(n, rule) for n in (8, 16, 32, 64)]
+    assert all(a > b for a, b in zip(factors, factors[1:]))
+    assert count_price_factor(64, ()) == 1.0  # no rule: one price for every object
+
+
+def test_a_decoder_that_sees_many_parts_lowers_their_price(monkeypatch):
+    from primitive_anything_addon.core import pipeline
+
+    truth = comb()
+    points, normals, _ = sample_union_surface(truth, 4096, 0)
+    counts = {}
+    for rule in ((), (1, 1.0)):  # the comb's 7 decoded parts: a seventh of the price
+        monkeypatch.setattr(pipeline, "COUNT_PRICE", rule)
+        counts[rule] = len(postprocess_stage(truth.copy(), points, normals, Settings(detail=0.0), {}))
+    assert counts[()] < len(truth) // 2  # as above: at Detail 0 a few blocks cover the comb
+    assert counts[(1, 1.0)] > counts[()]

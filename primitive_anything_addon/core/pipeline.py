@@ -28,6 +28,18 @@ SELECTION_POINTS = 2048  # input points the attempts are compared on (i.i.d., so
 # Detail 0..1 sets the price of a primitive in refinement: 0.5 is refine.PRIMITIVE_COST, each
 # end is DETAIL_SPAN times cheaper (1: more, smaller parts) or dearer (0: a few big blocks).
 DETAIL_SPAN = 10.0
+# The decoder's part count says how detailed the shape is (log-correlation with the truth's 0.70
+# on the tuning objects, refinement's own count 0.47): beyond COUNT_PRICE[0] decoded parts the
+# price per part falls as (n0 / n) ** COUNT_PRICE[1].  None: one price for every object.
+COUNT_PRICE = (8, 0.5)
+
+
+def count_price_factor(n_decoded, rule=None):
+    """Multiplier on the price per part for an answer the decoder gave ``n_decoded`` parts."""
+    rule = COUNT_PRICE if rule is None else rule
+    if not rule or n_decoded <= rule[0]:
+        return 1.0
+    return (rule[0] / n_decoded) ** rule[1]
 
 
 class InputError(ValueError):
@@ -262,12 +274,13 @@ def postprocess_stage(assembly, points, normals, settings, timings, details=None
     from .postprocess import postprocess
 
     t = time.perf_counter()
+    factor = count_price_factor(len(assembly))
     if settings.refine or settings.symmetry or settings.snap:
         assembly, info = postprocess(assembly, points, normals, refine=settings.refine and settings.refine_strength > 0,
                                      symmetry=settings.symmetry, snap=settings.snap, complete=settings.complete,
                                      strength=settings.refine_strength, max_primitives=settings.max_primitives,
-                                     seed=settings.seed, measure=False, cost=settings.primitive_cost(),
-                                     whole_cost=settings.whole_cost())
+                                     seed=settings.seed, measure=False, cost=settings.primitive_cost() * factor,
+                                     whole_cost=settings.whole_cost() * factor)
         if details is not None:
             details.update(info)
     timings["refine"] = time.perf_counter() - t
