@@ -260,7 +260,7 @@ def main(argv=None):
                          f"settings on {TUNING_SEED}.., the tuning objects)")
     ap.add_argument("--weights", help="model folder (default: the bundled weights)")
     ap.add_argument("--count-price", type=float, nargs=2, metavar=("N0", "BETA"), default=pipeline.COUNT_PRICE,
-                    help="price per part x (N0 / n) ** BETA for a decoded answer of n > N0 parts (pipeline.COUNT_PRICE)")
+                    help="price per part x (N0 / n) ** BETA for a decoded answer of n > N0 parts (pipeline.COUNT_PRICE; BETA 0: one price)")
     ap.add_argument("--out", default=os.path.join(ROOT, "reports", "benchmark"))
     ap.add_argument("--points", type=int, default=pipeline.Settings.n_points)
     ap.add_argument("--seed", type=int, default=0)
