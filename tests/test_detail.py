@@ -53,7 +53,6 @@ def test_the_stage_can_report_which_answer_it_kept():
     assert set(details["worth"]) == set(details["options"])
 
 
-
 def test_the_price_falls_with_the_decoders_own_count():
     from primitive_anything_addon.core.pipeline import count_price_factor
 

@@ -80,8 +80,9 @@ def lineage(info):
     runs, steps, samples, minutes = 0, 0, 0, 0.0
     while info:
         runs += 1
-        steps += int(info.get("steps") or 0)
-        samples += int(info.get("steps") or 0) * int(info.get("batch") or 0)
+        n = int(info.get("steps") or 0)
+        steps += n
+        samples += n * int(info.get("batch") or 0)
         if minutes is not None and info.get("training_minutes") is not None:
             minutes += float(info["training_minutes"])
         else:
@@ -89,6 +90,15 @@ def lineage(info):
         info = (info.get("init_from") or {}).get("training_info")
     return {"runs": runs, "steps": steps, "samples": samples,
             "training_minutes": None if minutes is None else round(minutes, 1)}
+
+
+def run_record(ckpt):
+    """A checkpoint's training_info with what the checkpoint keeps beside it: its exact step and minutes."""
+    info = dict(ckpt.get("training_info") or {})
+    info["validation_step"] = info.pop("steps", None)  # the step of the latest validation
+    info["steps"] = ckpt["step"]
+    info["training_minutes"] = round(ckpt.get("elapsed_s", 0.0) / 60, 1)
+    return info
 
 
 def _as_module(command):
@@ -109,10 +119,7 @@ def main(argv=None):
     ckpt = torch.load(args.checkpoint, map_location="cpu", weights_only=False)
     model = PrimitiveTransformer(ModelConfig(**ckpt["config"]))
     model.load_state_dict(ckpt["model"])
-    info = dict(ckpt.get("training_info") or {})
-    info["validation_step"] = info.pop("steps", None)  # the step of the latest validation
-    info["steps"] = ckpt["step"]
-    info["training_minutes"] = round(ckpt.get("elapsed_s", 0.0) / 60, 1)
+    info = run_record(ckpt)
     run_config = os.path.join(os.path.dirname(os.path.abspath(args.checkpoint)), "config.json")
     if os.path.exists(run_config):  # how the run was made: the exact command line of each segment
         with open(run_config, encoding="utf-8") as fh:

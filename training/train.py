@@ -22,7 +22,7 @@ import torch.distributed as dist
 
 from training.corpus.complexity import COUNT_BUCKETS, check_shares
 from training.data import CorpusBatches, collate, jitter_history, own_history, validation_samples
-from training.export import load_start
+from training.export import load_start, run_record
 from training.loss import PrimitiveLoss
 from training.model import ModelConfig, PrimitiveTransformer
 
@@ -165,10 +165,8 @@ def main(argv=None):
         cfg = ModelConfig(**start["config"])
         if args.reencode:
             cfg = replace(cfg, n_points=args.reencode[0], n_latents=args.reencode[1])
-        start_info = dict(start.get("training_info") or {})
-        if "elapsed_s" in start:  # a checkpoint keeps its minutes beside its info; export folds them in
-            start_info.setdefault("training_minutes", round(start["elapsed_s"] / 60, 1))
-            start_info["steps"] = start["step"]
+        # a checkpoint keeps its step and minutes beside its info; an exported folder has them folded in
+        start_info = run_record(start) if "elapsed_s" in start else dict(start.get("training_info") or {})
         info = {"init_from": {"checkpoint": args.init_from, "step": start["step"], "training_info": start_info}}
     if ckpt:
         cfg = ModelConfig(**ckpt["config"])  # the run's model is fixed by its first segment
