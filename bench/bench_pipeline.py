@@ -212,7 +212,7 @@ def evaluate(item, args, draw=True):
     from primitive_anything_addon.core.engine import load_model
 
     name, v, f, truth = item
-    pipeline.COUNT_PRICE = args.count_price
+    pipeline.COUNT_PRICE, pipeline.COUNT_CAP = args.count_price, not args.no_count_cap
     model = load_model(args.weights)  # cached per process
     settings = settings_of(args)
     v, f, M = pipeline.prepare_mesh(v, f)
@@ -261,6 +261,8 @@ def main(argv=None):
     ap.add_argument("--weights", help="model folder (default: the bundled weights)")
     ap.add_argument("--count-price", type=float, nargs=2, metavar=("N0", "BETA"), default=pipeline.COUNT_PRICE,
                     help="price per part x (N0 / n) ** BETA for a decoded answer of n > N0 parts (pipeline.COUNT_PRICE; BETA 0: one price)")
+    ap.add_argument("--no-count-cap", action="store_true",
+                    help="parts beyond the decoder's count pay the lowered price too (pipeline.COUNT_CAP off)")
     ap.add_argument("--out", default=os.path.join(ROOT, "reports", "benchmark"))
     ap.add_argument("--points", type=int, default=pipeline.Settings.n_points)
     ap.add_argument("--seed", type=int, default=0)

@@ -51,6 +51,9 @@ def subject_chair():
 
 
 SUBJECTS = {"suzanne": subject_suzanne, "chair": subject_chair}
+# picture -> (subject, operator settings): Suzanne twice, because Detail decides most what an
+# organic shape turns into (docs/blender.md, Detail)
+PICTURES = {"suzanne": ("suzanne", {}), "suzanne_detail_low": ("suzanne", {"detail": 0.25}), "chair": ("chair", {})}
 
 
 def setup_render(scene):
@@ -123,10 +126,13 @@ def parse_settings(pairs):
 
 
 def render_subject(name, out_dir, tmp_dir, settings):
+    """Render picture ``name`` of PICTURES (``settings`` over its own).  -> primitives made"""
+    subject, own = PICTURES[name]
+    settings = {**own, **settings}
     bpy.ops.wm.read_homefile(use_empty=True)
     scene = bpy.context.scene
     setup_render(scene)
-    source = SUBJECTS[name]()
+    source = SUBJECTS[subject]()
     frame_camera(scene, source)
     vl = bpy.context.view_layer
     for o in vl.objects:
@@ -214,7 +220,7 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path, default=REPO / "docs" / "images")
     ap.add_argument("--weights", help="model folder instead of the bundled model")
-    ap.add_argument("--subjects", nargs="*", default=list(SUBJECTS), choices=list(SUBJECTS),
+    ap.add_argument("--subjects", nargs="*", default=list(PICTURES), choices=list(PICTURES),
                     help="what to render (none: only the panel drawing)")
     ap.add_argument("--set", nargs="+", default=[], metavar="NAME=VALUE",
                     help="operator settings other than the defaults, e.g. seed=3 symmetry=False")

@@ -75,3 +75,28 @@ def test_a_decoder_that_sees_many_parts_lowers_their_price(monkeypatch):
         counts[rule] = len(postprocess_stage(truth.copy(), points, normals, Settings(detail=0.0), {}))
     assert counts[()] < len(truth) // 2  # as above: at Detail 0 a few blocks cover the comb
     assert counts[(1, 1.0)] > counts[()]
+
+
+def test_a_price_beyond_its_cap_is_the_full_one():
+    from primitive_anything_addon.core.price import Price, change, total, unit
+
+    p = Price(0.25, 4, 1.0)
+    assert [total(p, n) for n in (0, 4, 6)] == [0.0, 1.0, 3.0]
+    assert change(p, 6, 3) == pytest.approx(2.25) and change(p, 3, 6) == pytest.approx(-2.25)
+    assert (p * 2).unit == 0.5 and (2 * p).beyond == 2.0 and unit(p) == 0.25
+    assert total(0.5, 3) == 1.5 and change(0.5, 2, 5) == -1.5 and unit(0.5) == 0.5  # a float: one price
+
+
+def test_the_lowered_price_does_not_buy_parts_beyond_the_decoders_count(monkeypatch):
+    from primitive_anything_addon.core import pipeline
+
+    truth = comb()
+    points, normals, _ = sample_union_surface(truth, 4096, 0)
+    few = truth.subset([0])  # the decoder saw the bar alone
+    monkeypatch.setattr(pipeline, "COUNT_PRICE", (0.25, 1.0))  # a quarter of the price for its one part
+    counts = {}
+    for cap in (False, True):
+        monkeypatch.setattr(pipeline, "COUNT_CAP", cap)
+        counts[cap] = len(postprocess_stage(few.copy(), points, normals, Settings(detail=0.0), {}))
+    assert counts[False] == len(truth)  # at a quarter of the price every tooth pays for itself
+    assert counts[True] == 1  # at Detail 0's full price none does (as for the whole comb above)

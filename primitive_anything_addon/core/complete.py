@@ -42,6 +42,7 @@ import numpy as np
 from .canonical import canonicalize
 from .distance import signed_distance
 from .fit import Layout, drop, evaluate, group_removals, largest_gap, score, score_and_gap
+from .price import change
 from .primitives import CUBOID, CYLINDER, ELLIPSOID, Assembly, matrix_to_euler
 from .refine import GAP_GUARD, PRIMITIVE_COST, TOLERANCE, _unit, optimize, prune_primitives, subsample
 from .symmetry import mirror_partners, symmetrize
@@ -90,7 +91,8 @@ def complete(assembly: Assembly, points, normals=None, *, mirror=None, max_primi
     gap : float, distance outside the union beyond which a point counts as uncovered
     tolerance : float, score increase allowed for pruning after each round
     cost : float, what one primitive is worth in score: rounds and replacements are kept
-        when they lower score + cost * count, and pruning removes what is worth less
+        when they lower score + cost * count, and pruning removes what is worth less; or a
+        price.Price (more parts than its cap cost more each)
     seed : int, the subsampling of large inputs and clusters, and the quadrature
     returns (Assembly, info) with info = {"rounds": rounds and replacements kept, "added":
     primitives added net (pruning may make it negative), "score": (before, after)}; the
@@ -116,7 +118,7 @@ def complete(assembly: Assembly, points, normals=None, *, mirror=None, max_primi
             break
         cand = settle(a, new, points, normals, **settings)
         s = _worth(cand, points, seed)
-        if not s + cost * (len(cand) - len(a)) < best * (1.0 - MIN_GAIN):
+        if not s + change(cost, len(cand), len(a)) < best * (1.0 - MIN_GAIN):
             break
         a, best = cand, s
         info["rounds"] += 1
@@ -140,7 +142,7 @@ def _replace(a, best, points, normals, tries, info, *, max_primitives, gap, cost
         if cand is None:
             break
         s = _worth(cand, points, seed)
-        if s + cost * (len(cand) - len(a)) < best * (1.0 - MIN_GAIN):
+        if s + change(cost, len(cand), len(a)) < best * (1.0 - MIN_GAIN):
             a, best, skip = cand, s, 0
             info["rounds"] += 1
         else:
@@ -431,6 +433,7 @@ def settle(a: Assembly, new: Assembly, points, normals=None, *, mirror=None, tol
     cand, s = optimize(cand, points, normals, SETTLE_STEPS, seed, keep)
     if len(cand) < 2:
         return canonicalize(cand)
+    cost = change(cost, len(cand), len(cand) - 1)  # a Price (price.py): what the last part costs
     if mirror is None:
         # no gap guard here: the worth of the rounds weighs the gaps (guarding settling too
         # kept fragments the new primitives made useless, measured worse)

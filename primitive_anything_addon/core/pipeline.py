@@ -12,6 +12,7 @@ import numpy as np
 
 from . import normalize
 from .decoding import DecodeOptions
+from .price import Price
 from .primitives import Assembly
 from .sampling import farthest_point_order, rng_of, sample_mesh_surface
 from .tokenizer import decode
@@ -32,6 +33,9 @@ DETAIL_SPAN = 10.0
 # on the tuning objects, refinement's own count 0.47): beyond COUNT_PRICE[0] decoded parts the
 # price per part falls as (n0 / n) ** COUNT_PRICE[1].  None: one price for every object.
 COUNT_PRICE = (8, 0.5)
+# ... and only up to that count: parts beyond it pay the full price again (price.py: without
+# the cap, completion covered a subdivided Suzanne, decoded as 21 parts, with 31-53 plates).
+COUNT_CAP = True
 
 
 def count_price_factor(n_decoded, rule=None):
@@ -275,11 +279,14 @@ def postprocess_stage(assembly, points, normals, settings, timings, details=None
 
     t = time.perf_counter()
     factor = count_price_factor(len(assembly))
+    cost = settings.primitive_cost() * factor
+    if factor < 1 and COUNT_CAP:
+        cost = Price(cost, len(assembly), settings.primitive_cost())
     if settings.refine or settings.symmetry or settings.snap:
         assembly, info = postprocess(assembly, points, normals, refine=settings.refine and settings.refine_strength > 0,
                                      symmetry=settings.symmetry, snap=settings.snap, complete=settings.complete,
                                      strength=settings.refine_strength, max_primitives=settings.max_primitives,
-                                     seed=settings.seed, measure=False, cost=settings.primitive_cost() * factor,
+                                     seed=settings.seed, measure=False, cost=cost,
                                      whole_cost=settings.whole_cost() * factor)
         if details is not None:
             details.update(info)

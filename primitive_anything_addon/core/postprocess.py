@@ -53,6 +53,7 @@ from .complete import complete as complete_assembly
 from .fit import score, score_and_gap
 from .fuse import fuse
 from .kinds import switch_kinds
+from .price import surcharge, unit
 from .primitives import Assembly
 from .refine import PRIMITIVE_COST, starting_point, subsample
 from .refine import refine as refine_assembly
@@ -87,7 +88,8 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
     measure : fill info["score"]; without it only the scoring the choices need is done, the
         rest is NaN
     cost : what one primitive is worth in score units (at strength 1): pruning, merging and
-        completion minimize score + cost * count
+        completion minimize score + cost * count; a price.Price makes parts beyond its cap
+        dearer (completion, splitting and the choice between answers heed it)
     whole_cost : the same for the decoded parts kept whole (step 8; default ``cost``)
     returns (Assembly, info) with info = {"mirror": plane dict or None, "score": (before,
     after), "primitives": (before, after), "completed": primitives completion added (net),
@@ -101,7 +103,7 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
     a = decoded = canonicalize(assembly)
     plane = detect_mirror(points, normals, seed=seed) if symmetry and len(points) else None
     if refine and len(points):
-        a = refine_assembly(a, points, normals, strength, seed, prune, merge, cost=cost)
+        a = refine_assembly(a, points, normals, strength, seed, prune, merge, cost=unit(cost))
     if plane is not None and len(a):
         sym = _symmetric(a, plane, points, normals, strength, seed, max_primitives, polish=refine and len(points))
         if sym is None:
@@ -132,7 +134,7 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
                 options.append(panels), sources.append("boards")
     few, few_normals = subsample(points, normals, seed)  # fusion and the choice need shape, not density
     if FUSE and refine and len(points) and strength > 0:
-        options = [fuse(o, few, few_normals, mirror=plane, cost=cost * strength, seed=seed)[0] for o in options]
+        options = [fuse(o, few, few_normals, mirror=plane, cost=unit(cost) * strength, seed=seed)[0] for o in options]
     unsnapped = list(options)
     if snap:
         options = [snap_contacts(o, snap_tolerance, mirror=plane) if len(o) else o for o in options]
@@ -141,7 +143,7 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
     sample = few if len(options) > 1 else points
     measured = [judge(o, sample, seed) if needed and len(o) and len(points) else (nan, nan) for o in options]
     scores = [m[0] for m in measured]
-    row_cost = cost if whole_cost is None else whole_cost
+    row_cost = unit(cost) if whole_cost is None else whole_cost
     price = lambda o: _price(o, cost, row_cost) * strength  # noqa: E731
     worth = [s + price(o) + FARTHEST_WEIGHT * far for (s, far), o in zip(measured, options)]
     if any(len(o) <= max_primitives for o in options):  # an input over the limit loses to any within it
@@ -175,7 +177,7 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
     if WHOLE and complete and refine and len(points) and strength > 0 and 0 < len(assembly) <= max_primitives \
             and len(options) > 1 and (plane is None or _in_pairs(decoded, plane)):
         whole = refine_assembly(decoded, points, normals, strength, seed, prune=False, merge=False,
-                                cost=cost, mirror=plane)
+                                cost=unit(cost), mirror=plane)
         whole = snap_contacts(whole, snap_tolerance, mirror=plane) if snap else whole  # same count, by the check
         s, far = judge(whole, sample, seed)
         options.append(whole), sources.append("whole")
@@ -196,7 +198,7 @@ def from_boards(points, normals, plane=None, *, strength=1.0, seed=0, prune=True
     seeded = board_boxes(points, normals, max_boards=min(MAX_BOARDS, max_primitives))
     if len(seeded) == 0:
         return seeded
-    a = refine_assembly(seeded, points, normals, strength, seed, prune, merge, cost=cost)
+    a = refine_assembly(seeded, points, normals, strength, seed, prune, merge, cost=unit(cost))
     if plane is not None and len(a):
         a = _symmetric(a, plane, points, normals, strength, seed, max_primitives)
         if a is None:
@@ -209,9 +211,10 @@ def from_boards(points, normals, plane=None, *, strength=1.0, seed=0, prune=True
 
 
 def _price(a, cost, row_cost):
-    """What ``a``'s primitives cost in the choice: ``row_cost`` each in a row (rows.py), ``cost`` the rest."""
+    """What ``a``'s primitives cost in the choice: ``row_cost`` each in a row (rows.py), ``cost`` the
+    rest, and a price.Price's surcharge on those beyond its cap."""
     rows = int(row_members(a).sum()) if ROWS else 0
-    return cost * (len(a) - rows) + row_cost * rows
+    return unit(cost) * (len(a) - rows) + row_cost * rows + surcharge(cost, len(a))
 
 
 def _in_pairs(a, plane):

@@ -23,6 +23,7 @@ import numpy as np
 from .canonical import canonicalize
 from .complete import MIN_CLUSTER_POINTS, fit_cluster, settle
 from .fit import Layout, evaluate, farthest
+from .price import total
 from .primitives import Assembly
 from .symmetry import mirror_partners, reflect, symmetrize
 
@@ -140,4 +141,4 @@ def _evaluate(a, points, seed):
 
 
 def _worth(a, ev, cost, gap_weight):
-    return ev.score + cost * len(a) + gap_weight * farthest(ev)
+    return ev.score + total(cost, len(a)) + gap_weight * farthest(ev)
