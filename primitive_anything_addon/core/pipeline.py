@@ -34,7 +34,7 @@ DETAIL_SPAN = 10.0
 # price per part falls as (n0 / n) ** COUNT_PRICE[1].  None: one price for every object.
 COUNT_PRICE = (8, 0.5)
 # ... and only up to that count: parts beyond it pay the full price again (price.py: without
-# the cap, completion covered a subdivided Suzanne, decoded as 21 parts, with 31-53 plates).
+# the cap, completion covered a subdivided Suzanne, decoded as 21 parts, with 31 plates).
 COUNT_CAP = True
 
 

@@ -6,7 +6,7 @@ it is lowered because the decoder's count says the object is detailed; that says
 about parts beyond the decoder's own count, so those pay the full price again: a ``Price``
 with ``unit`` up to ``cap`` parts and ``beyond`` for each one after.  (Without that,
 completion at the lowered price covered a subdivided Suzanne, which the decoder read as 21
-parts, with 31-53 thin plates.)
+parts, with 31 thin plates; with it, 15 parts.)
 
 The functions take either form, so code that only prunes or merges (which never goes beyond
 the count it started from) goes on using a float: ``unit(cost)``.
