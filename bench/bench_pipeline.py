@@ -43,7 +43,7 @@ ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
 sys.path.insert(0, ROOT)
 
 from primitive_anything_addon.core import metrics  # noqa: E402
-from primitive_anything_addon.core import normalize, pipeline  # noqa: E402
+from primitive_anything_addon.core import normalize, pipeline, postprocess  # noqa: E402
 from primitive_anything_addon.core.primitives import Assembly, decompose_matrix  # noqa: E402
 from primitive_anything_addon.core.sampling import sample_union_surface  # noqa: E402
 
@@ -213,6 +213,7 @@ def evaluate(item, args, draw=True):
 
     name, v, f, truth = item
     pipeline.COUNT_PRICE, pipeline.COUNT_CAP = args.count_price, not args.no_count_cap
+    postprocess.VOLUME_WEIGHT = args.volume_weight
     model = load_model(args.weights)  # cached per process
     settings = settings_of(args)
     v, f, M = pipeline.prepare_mesh(v, f)
@@ -263,6 +264,8 @@ def main(argv=None):
                     help="price per part x (N0 / n) ** BETA for a decoded answer of n > N0 parts (pipeline.COUNT_PRICE; BETA 0: one price)")
     ap.add_argument("--no-count-cap", action="store_true",
                     help="parts beyond the decoder's count pay the lowered price too (pipeline.COUNT_CAP off)")
+    ap.add_argument("--volume-weight", type=float, default=postprocess.VOLUME_WEIGHT,
+                    help="weight of the volume an answer misses or adds in the choice (postprocess.VOLUME_WEIGHT; 0: off)")
     ap.add_argument("--out", default=os.path.join(ROOT, "reports", "benchmark"))
     ap.add_argument("--points", type=int, default=pipeline.Settings.n_points)
     ap.add_argument("--seed", type=int, default=0)

@@ -251,3 +251,18 @@ def test_rerun_keeps_primitives_linked_elsewhere(tiny):
     assert obj is not None and [c.name for c in obj.users_collection] == ["Blockout"]
     _, new = primitives_of("Suzanne")
     assert len(new) == FAST["max_primitives"] and obj not in new
+
+
+def test_bundled_model_blocks_out_a_subdivided_suzanne_as_solids(clean_scene, bundled_model):
+    """The first thing an artist tries: the default Suzanne, smoothed.  The surface score alone
+    preferred a shell of some fifty thin plates over it; a blockout fills the head."""
+    bpy.ops.mesh.primitive_monkey_add()
+    suzanne = bpy.context.active_object
+    suzanne.modifiers.new("Subdivision", "SUBSURF").levels = 2
+    run_abstract([suzanne])
+    _, prims = primitives_of(suzanne.name)
+    assembly = importlib.import_module(f"{MODULE}.blender.objects").assembly_from_objects(prims)
+    v, f = world_triangles(suzanne)
+    points, normals = core("sampling").sample_mesh_surface(v, f, 8192, seed=3)
+    filled = core("volume").Solid(points, normals).iou(assembly)
+    assert filled > 0.6 and len(prims) <= 30, (filled, len(prims))

@@ -4,6 +4,7 @@ step changes the answer, without the step and with it.
     .venv/bin/python scripts/render_step.py split        # -> docs/images/split.png
     .venv/bin/python scripts/render_step.py solidify     # -> docs/images/solidify.png
     .venv/bin/python scripts/render_step.py rows         # -> docs/images/rows.png
+    .venv/bin/python scripts/render_step.py volume       # -> docs/images/volume.png
 
 Synthetic objects (tuning or test seeds, never trained on) come with their truth; real meshes (evaluation only,
 from ../shared/meshes) without.
@@ -30,6 +31,7 @@ STEPS = {
     "split": ("SPLIT", (10_700_076, 10_700_122, 10_700_027)),  # a chair, an aeroplane, a cabinet
     "solidify": ("SOLIDIFY", ("chair_blockmesh_modern", 10_700_034, 10_700_030)),  # an armchair, a robot, a drum kit
     "rows": ("ROWS", (10_500_161, 10_500_175)),  # open stairs, a train (test objects)
+    "volume": ("VOLUME", ("table_blockmesh_square", "chair_lowpoly_01")),  # real meshes: a table, a chair
 }
 SIZE = 220
 

@@ -25,9 +25,11 @@
    the seat), mirror pairs with their images, where that pays for itself;
 7. ``snap_contacts`` closes the small gaps quantization leaves, mirror pairs kept exact.
    With completion the answers are all snapped, the one with the least
-   score + ``cost`` * count + ``FARTHEST_WEIGHT`` * largest gap kept (each primitive must
-   pay for itself; those in a row of equal ones, rows.py, pay ``whole_cost``: a staircase's
-   open treads are structure, not detail, and would otherwise lose to one slab); then
+   score + ``cost`` * count + ``FARTHEST_WEIGHT`` * largest gap + ``VOLUME_WEIGHT`` *
+   (1 - volume IoU) kept (each primitive must pay for itself; those in a row of equal ones,
+   rows.py, pay ``whole_cost``: a staircase's open treads are structure, not detail, and
+   would otherwise lose to one slab; and the volume, volume.py, tells a blockout from a
+   shell of plates that follows a rounded surface more closely); then
    ``split`` (split.py) cuts the kept answer's primitives that span
    several parts (one box over a seat and its legs) into one per part, where that lowers
    the same worth: nothing before it splits a primitive that covers its points; and
@@ -63,6 +65,7 @@ from .snapping import snap_contacts
 from .solidify import solidify
 from .split import split
 from .symmetry import detect_mirror, symmetrize
+from .volume import Solid
 
 SYMMETRY_SLACK = (1.05, 1e-3)  # keep the symmetric fit if score <= free * a + b
 FARTHEST_WEIGHT = 0.15  # choosing between answers, the largest gap counts this much (HD)
@@ -73,6 +76,9 @@ FUSE = True  # fuse two pieces of one part in every answer (fuse.py), before sna
 SPLIT = True  # split the kept answer's primitives that span several parts (split.py; with completion)
 SOLIDIFY = True  # ... and make solid primitives of touching plates that outline one part (solidify.py; with completion)
 ROWS = True  # primitives in a row of equal ones (rows.py) pay ``whole_cost`` in the choice
+VOLUME = True  # the choice between answers also weighs the input's volume each one misses or adds
+# ... this much, as 1 - volume IoU (volume.py): a shell of plates over a rounded shape is not a blockout
+VOLUME_WEIGHT = 0.02
 WHOLE = True  # let the decoded parts, kept whole, compete last at ``whole_cost`` (step 8; with completion)
 
 
@@ -148,28 +154,50 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
     worth = [s + price(o) + FARTHEST_WEIGHT * far for (s, far), o in zip(measured, options)]
     if any(len(o) <= max_primitives for o in options):  # an input over the limit loses to any within it
         worth = [w if len(o) <= max_primitives else np.inf for w, o in zip(worth, options)]
-    pick = int(np.nanargmin(worth)) if len(options) > 1 and not np.isnan(worth).all() else 0
-    a, after = options[pick], scores[pick]
-    if SWITCH and pick > 0 and len(a):  # completion's additions get their change of kind too
-        b, switched = switch_kinds(unsnapped[pick], points, normals, mirror=plane, seed=seed)
-        if switched:
-            b = snap_contacts(b, snap_tolerance, mirror=plane) if snap else b
-            s, far = judge(b, sample, seed)
-            w = s + price(b) + FARTHEST_WEIGHT * far
-            if w <= worth[pick]:
-                a, after, worth[pick] = b, s, w
-    source = sources[pick]
-    done = {"splits": 0, "solidified": 0}
-    if complete and refine and len(points) and strength > 0 and len(options) > 1:
-        finish = (lambda o: snap_contacts(o, snap_tolerance, mirror=plane)) if snap else None
+    finishing = complete and refine and len(points) and strength > 0 and len(options) > 1
+    snapped = (lambda o: snap_contacts(o, snap_tolerance, mirror=plane)) if snap else None
+
+    def finish(i):
+        """options[i] with completion's additions given their change of kind, then split and
+        solidified where each pays.  -> (assembly, score, worth, {"splits": n, "solidified": n})"""
+        a, after, w = options[i], scores[i], worth[i]
+        done = {"splits": 0, "solidified": 0}
+        if SWITCH and i > 0 and len(a):
+            b, switched = switch_kinds(unsnapped[i], points, normals, mirror=plane, seed=seed)
+            if switched:
+                b = snapped(b) if snap else b
+                s, far = judge(b, sample, seed)
+                if s + price(b) + FARTHEST_WEIGHT * far <= w:
+                    a, after, w = b, s, s + price(b) + FARTHEST_WEIGHT * far
         for key, on, step in (("splits", SPLIT, split), ("solidified", SOLIDIFY, solidify)):
-            if not on or len(a) == 0:
+            if not finishing or not on or len(a) == 0:
                 continue
             b, done[key] = step(a, few, few_normals, mirror=plane, cost=cost * strength, gap_weight=FARTHEST_WEIGHT,
-                                max_primitives=max_primitives, seed=seed, snap=finish)
+                                max_primitives=max_primitives, seed=seed, snap=snapped)
             if done[key]:
                 s, far = judge(b, sample, seed)
-                a, after, worth[pick] = b, s, s + price(b) + FARTHEST_WEIGHT * far
+                a, after, w = b, s, s + price(b) + FARTHEST_WEIGHT * far
+        return a, after, w, done
+
+    pick = int(np.nanargmin(worth)) if len(options) > 1 and not np.isnan(worth).all() else 0
+    a, after, worth[pick], done = finish(pick)
+    # The volume judges finished answers only: the panel answer's plates are a shell until
+    # solidify makes them solid (an armchair's arms), so the surface picks first; another
+    # answer that misses less volume (a smooth head's solid parts against a shell of plates)
+    # then takes its place if it is worth less finished too.
+    volume_on = VOLUME and VOLUME_WEIGHT and needed and few_normals is not None and len(few)
+    solid = Solid(few, few_normals, seed) if volume_on else None
+    hollow = (lambda o: VOLUME_WEIGHT * (1.0 - solid.iou(o))) if solid else (lambda o: 0.0)
+    if solid is not None:  # finish() reads ``worth``, the surface's part of it
+        full = [w + hollow(a if i == pick else o) for i, (w, o) in enumerate(zip(worth, options))]
+        rival = min((i for i in range(len(options)) if i != pick), key=lambda i: full[i], default=None)
+        if rival is not None and full[rival] < full[pick]:
+            b, s, w, b_done = finish(rival)
+            full[rival] = w + hollow(b)
+            if full[rival] < full[pick]:
+                pick, a, after, done = rival, b, s, b_done
+        worth = full
+    source = sources[pick]
     # With a plane the parts are refined in their mirror pairs (Symmetry's promise holds), and
     # only an answer already in pairs competes: mirror images added to the decoder's parts are
     # not its parts (on the tuning objects they cost SC 0.002).  Checked before refining, which
@@ -181,7 +209,7 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
         whole = snap_contacts(whole, snap_tolerance, mirror=plane) if snap else whole  # same count, by the check
         s, far = judge(whole, sample, seed)
         options.append(whole), sources.append("whole")
-        worth.append(s + row_cost * strength * len(whole) + FARTHEST_WEIGHT * far)
+        worth.append(s + row_cost * strength * len(whole) + hollow(whole) + FARTHEST_WEIGHT * far)
         if worth[-1] < worth[pick]:
             a, after, source = whole, s, "whole"
     info = {"mirror": None if plane is None else plane.to_dict(), "score": (before, after),

@@ -1,0 +1,70 @@
+"""volume.py: the input's volume an answer fills, read from oriented surface samples."""
+import numpy as np
+import pytest
+
+from primitive_anything_addon.core import postprocess as pp
+from primitive_anything_addon.core.pipeline import Settings, postprocess_stage
+from primitive_anything_addon.core.primitives import Assembly
+from primitive_anything_addon.core.refine import subsample
+from primitive_anything_addon.core.volume import Solid
+from tests.shapes import cloud, lamp
+
+BOX = Assembly([0], [[0, 0, 0]], [[0, 0, 0]], [[0.6, 0.4, 0.3]])
+
+
+def shell(box, thickness=0.02):
+    """Six thin plates on the faces of ``box`` (axis-aligned, one primitive): its surface, hollow."""
+    (sx, sy, sz), t = box.scale[0], thickness / 2
+    centres, sizes = [], []
+    for axis, s in enumerate((sx, sy, sz)):
+        for sign in (-1, 1):
+            c = np.zeros(3)
+            c[axis] = sign * (s - t)
+            size = np.array([sx, sy, sz])
+            size[axis] = t
+            centres.append(c), sizes.append(size)
+    return Assembly([0] * 6, centres, np.zeros((6, 3)), sizes)
+
+
+@pytest.fixture(scope="module")
+def box_solid():
+    return Solid(*cloud(BOX))
+
+
+def test_the_right_solid_fills_the_input_and_its_shell_does_not(box_solid):
+    hollow = shell(BOX)
+    assert box_solid.iou(BOX) > 0.95
+    assert box_solid.iou(hollow) < 0.15
+    assert box_solid.iou(Assembly()) == 0.0
+
+
+def test_parts_past_the_input_count_against_it(box_solid):
+    bigger = BOX.copy()
+    bigger.scale = bigger.scale * 1.08  # within the probes' padding: IoU 1 / 1.08^3 = 0.79
+    assert box_solid.iou(bigger) == pytest.approx(1 / 1.08**3, abs=0.03)
+
+
+def test_normals_wound_the_other_way_give_the_same_inside():
+    points, normals = cloud(lamp())
+    assert np.array_equal(Solid(points, normals).inside, Solid(points, -normals).inside)
+    assert Solid(points, normals).iou(lamp()) > 0.9
+
+
+def test_the_choice_pays_for_the_volume_each_answer_misses(monkeypatch):
+    """An ellipsoid decoded as a hollow box of plates: every answer weighed, the one kept whole
+    included, pays VOLUME_WEIGHT for the share of the input's volume it misses or adds."""
+    ball = Assembly([2], [[0, 0, 0]], [[0, 0, 0]], [[0.7, 0.5, 0.4]])
+    points, normals = cloud(ball, 4096)
+    decoded = shell(Assembly([0], [[0, 0, 0]], [[0, 0, 0]], [[0.6, 0.42, 0.33]]))
+    worth = {}
+    for on in (False, True):
+        monkeypatch.setattr(pp, "VOLUME", on)
+        details = {}
+        postprocess_stage(decoded.copy(), points, normals, Settings(), {}, details)
+        worth[on] = details["worth"]
+    solid = Solid(*subsample(points, normals, 0))
+    assert {"decoded", "scratch", "whole"} <= set(worth[True])
+    for source, option in details["options"].items():
+        missed = pp.VOLUME_WEIGHT * (1 - solid.iou(option))
+        assert worth[True][source] - worth[False][source] == pytest.approx(missed, abs=1e-12)
+    assert worth[True]["decoded"] - worth[False]["decoded"] > 0.01  # the shell misses most of it
