@@ -25,16 +25,18 @@
    the seat), mirror pairs with their images, where that pays for itself;
 7. ``snap_contacts`` closes the small gaps quantization leaves, mirror pairs kept exact.
    With completion the answers are all snapped, the one with the least
-   score + ``cost`` * count + ``FARTHEST_WEIGHT`` * largest gap + ``VOLUME_WEIGHT`` *
-   (1 - volume IoU) kept (each primitive must pay for itself; those in a row of equal ones,
-   rows.py, pay ``whole_cost``: a staircase's open treads are structure, not detail, and
-   would otherwise lose to one slab; and the volume, volume.py, tells a blockout from a
-   shell of plates that follows a rounded surface more closely); then
+   score + ``cost`` * count + ``FARTHEST_WEIGHT`` * largest gap kept (each primitive must
+   pay for itself; those in a row of equal ones, rows.py, pay ``whole_cost``: a staircase's
+   open treads are structure, not detail, and would otherwise lose to one slab); then
    ``split`` (split.py) cuts the kept answer's primitives that span
    several parts (one box over a seat and its legs) into one per part, where that lowers
    the same worth: nothing before it splits a primitive that covers its points; and
    ``solidify`` (solidify.py) makes solid primitives of touching plates that outline one
-   part (an armchair's arm matched face by face), where that lowers it too;
+   part (an armchair's arm matched face by face), where that lowers it too.  Then the
+   volume: with ``VOLUME_WEIGHT`` * (1 - volume IoU) (volume.py) added to every worth, the
+   best other answer is finished the same way and takes the kept one's place if it is
+   worth less (a blockout against a shell of plates that follows a rounded surface more
+   closely; only finished, since the panel answer's plates are a shell until solidified);
 8. last, the decoder's own parts, refined with no pruning or merging (``WHOLE``; when a plane
    is used, only if they are already in mirror pairs), compete with that choice at
    ``whole_cost`` per primitive, less than ``cost``: when the decoder is right its parts are
@@ -167,8 +169,9 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
             if switched:
                 b = snapped(b) if snap else b
                 s, far = judge(b, sample, seed)
-                if s + price(b) + FARTHEST_WEIGHT * far <= w:
-                    a, after, w = b, s, s + price(b) + FARTHEST_WEIGHT * far
+                wb = s + price(b) + FARTHEST_WEIGHT * far
+                if wb <= w:
+                    a, after, w = b, s, wb
         for key, on, step in (("splits", SPLIT, split), ("solidified", SOLIDIFY, solidify)):
             if not finishing or not on or len(a) == 0:
                 continue
@@ -185,7 +188,7 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
     # solidify makes them solid (an armchair's arms), so the surface picks first; another
     # answer that misses less volume (a smooth head's solid parts against a shell of plates)
     # then takes its place if it is worth less finished too.
-    volume_on = VOLUME and VOLUME_WEIGHT and needed and few_normals is not None and len(few)
+    volume_on = VOLUME and VOLUME_WEIGHT and len(options) > 1 and few_normals is not None and len(few)
     solid = Solid(few, few_normals, seed) if volume_on else None
     hollow = (lambda o: VOLUME_WEIGHT * (1.0 - solid.iou(o))) if solid else (lambda o: 0.0)
     if solid is not None:  # finish() reads ``worth``, the surface's part of it
