@@ -159,6 +159,11 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
     finishing = complete and refine and len(points) and strength > 0 and len(options) > 1
     snapped = (lambda o: snap_contacts(o, snap_tolerance, mirror=plane)) if snap else None
 
+    def weigh(o):
+        """-> (score, worth) of an answer a step changed, as the list above weighs them."""
+        s, far = judge(o, sample, seed)
+        return s, s + price(o) + FARTHEST_WEIGHT * far
+
     def finish(i):
         """options[i] with completion's additions given their change of kind, then split and
         solidified where each pays.  -> (assembly, score, worth, {"splits": n, "solidified": n})"""
@@ -168,8 +173,7 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
             b, switched = switch_kinds(unsnapped[i], points, normals, mirror=plane, seed=seed)
             if switched:
                 b = snapped(b) if snap else b
-                s, far = judge(b, sample, seed)
-                wb = s + price(b) + FARTHEST_WEIGHT * far
+                s, wb = weigh(b)
                 if wb <= w:
                     a, after, w = b, s, wb
         for key, on, step in (("splits", SPLIT, split), ("solidified", SOLIDIFY, solidify)):
@@ -178,8 +182,7 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
             b, done[key] = step(a, few, few_normals, mirror=plane, cost=cost * strength, gap_weight=FARTHEST_WEIGHT,
                                 max_primitives=max_primitives, seed=seed, snap=snapped)
             if done[key]:
-                s, far = judge(b, sample, seed)
-                a, after, w = b, s, s + price(b) + FARTHEST_WEIGHT * far
+                a, (after, w) = b, weigh(b)
         return a, after, w, done
 
     pick = int(np.nanargmin(worth)) if len(options) > 1 and not np.isnan(worth).all() else 0
