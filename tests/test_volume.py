@@ -6,7 +6,8 @@ from primitive_anything_addon.core import postprocess as pp
 from primitive_anything_addon.core.pipeline import Settings, postprocess_stage
 from primitive_anything_addon.core.primitives import Assembly
 from primitive_anything_addon.core.refine import subsample
-from primitive_anything_addon.core.volume import Solid
+from primitive_anything_addon.core.fit import nearest
+from primitive_anything_addon.core.volume import Solid, winding
 from tests.shapes import cloud, lamp
 
 BOX = Assembly([0], [[0, 0, 0]], [[0, 0, 0]], [[0.6, 0.4, 0.3]])
@@ -48,6 +49,32 @@ def test_normals_wound_the_other_way_give_the_same_inside():
     points, normals = cloud(lamp())
     assert np.array_equal(Solid(points, normals).inside, Solid(points, -normals).inside)
     assert Solid(points, normals).iou(lamp()) > 0.9
+
+
+def test_the_winding_sum_is_one_turn_inside_a_closed_surface_and_none_outside():
+    rng = np.random.default_rng(3)
+    normals = rng.normal(size=(4000, 3))
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    points = 0.5 * normals  # a sphere of radius 0.5, uniformly: area per sample 4 pi r^2 / m
+    turns = winding([[0, 0, 0], [0.1, 0.2, 0.1], [1.5, 0, 0], [0, -0.9, 0.4]], points, normals, 1e-3)
+    turns *= 4 * np.pi * 0.25 / len(points) / (4 * np.pi)
+    assert turns[:2] == pytest.approx([1, 1], abs=0.02)
+    assert turns[2:] == pytest.approx([0, 0], abs=0.02)
+
+
+def test_the_air_past_a_wings_edges_stays_outside():
+    """A fuselage with thin wings and a tail: the nearest sample's normal read the wedges past
+    every edge as inside (IoU with the truth 0.77 here, 75 probes wrongly inside); the
+    winding number does not."""
+    plane = Assembly([1, 0, 0], [[0, 0, 0], [0, 0, 0], [-0.6, 0, 0.1]], [[0, np.pi / 2, 0], [0, 0, 0], [0, 0, 0]],
+                     [[0.08, 0.08, 0.7], [0.15, 0.7, 0.015], [0.08, 0.3, 0.01]])
+    points, normals = cloud(plane, 4096)
+    solid = Solid(points, normals)
+    assert solid.iou(plane) > 0.9
+    j, _ = nearest(solid.probes, points)
+    behind_nearest = ((solid.probes - points[j]) * normals[j]).sum(1) < 0
+    outside = ~plane.contains(solid.probes).any(1)
+    assert np.count_nonzero(behind_nearest & outside) > 5 * np.count_nonzero(solid.inside & outside)
 
 
 def test_the_choice_pays_for_the_volume_each_answer_misses(monkeypatch):

@@ -6,9 +6,22 @@ got 53 plates (volume IoU 0.11) where the answer built from the points alone had
 parts (0.84).  A person blocks out volume, so the choice between answers (postprocess.py)
 also pays for the volume an answer misses or adds.
 
-The input is only surface samples with outward normals, so "inside" is read from them:
-a point is inside when it lies behind the nearest sample's normal.  That needs no closed
-mesh and no voxels, and thin parts, which the score already handles, weigh little in it.
+The input is only surface samples with outward normals, so "inside" is read from them as
+the winding number of oriented samples (Barill et al. 2018, "Fast winding numbers for soups
+and clouds"): each sample is a patch of area a whose solid angle seen from q is
+a (p - q) . n / (4 pi |p - q|^3); the sum is 1 inside a closed surface and 0 outside.  No
+closed mesh and no voxels are needed.  Two choices make it hold on 4,096 samples:
+- the kernel is softened by ``SOFTEN`` sample spacings (a probe next to one sample would
+  otherwise be decided by it alone);
+- the area per sample is not estimated: the sum is scaled so that its median at the
+  samples themselves is 1/2, the value on the surface.  That also turns round normals wound
+  inward (-1/2 there).
+
+The simpler rule it replaced (behind the nearest sample's normal) reads the wedges beyond
+every edge as inside (the nearest sample is on the side face while the probe lies past the
+end): on the first 60 tuning objects its volume IoU with the true primitives was 0.654 on
+average, 17 below 0.6; the winding number's is 0.883, 7 below 0.6 (parts thinner than the
+sample spacing, a fence's pickets, remain hard for any reading of 4,096 samples).
 """
 from __future__ import annotations
 
@@ -18,12 +31,16 @@ from .fit import nearest
 
 PROBES = 4096  # uniform points in the padded bounding box (IoU std ~0.01)
 PAD = 0.05  # of the box's size on each side: parts that reach past the input count as excess
+SOFTEN = 0.5  # the kernel's softening length, in mean sample spacings
+CHECKS = 1024  # samples at which the sum is read to scale it (1/2 on the surface)
+BLOCK = 1024  # queries per block: BLOCK x samples float32 temporaries (16 MB at 4,096)
 
 
 class Solid:
     """The input's inside at ``PROBES`` random points.
 
-    points, normals : (m, 3) outer-surface samples and their outward unit normals
+    points, normals : (m, 3) outer-surface samples and their unit normals (outward, or all
+        inward: the scaling turns them round)
     """
 
     def __init__(self, points, normals, seed=0, probes=PROBES):
@@ -33,12 +50,17 @@ class Solid:
         pad = PAD * float((hi - lo).max())
         rng = np.random.default_rng([seed, 0x501D])
         self.probes = rng.uniform(lo - pad, hi + pad, size=(probes, 3))
-        # Normals that point inward everywhere (a mesh wound the other way) would make the
-        # outside the solid; the divergence theorem says which way they point on the whole.
-        if float(((p - p.mean(0)) * n).sum()) < 0:
-            n = -n
-        j, _ = nearest(self.probes, p, exact=False)
-        self.inside = ((self.probes - p[j]) * n[j]).sum(1) < 0
+        self.inside = np.zeros(probes, dtype=bool)
+        if len(p) < 2:
+            return
+        checks = rng.choice(len(p), min(CHECKS, len(p) - 1), replace=False)
+        rest = np.setdiff1d(np.arange(len(p)), checks)
+        spacing = float(nearest(p[checks], p[rest], exact=False)[1].mean())
+        soften = SOFTEN * max(spacing, 1e-9)
+        on_surface = float(np.median(winding(p[checks], p, n, soften)))
+        if abs(on_surface) < 1e-9:  # no orientation to read (normals that cancel out)
+            return
+        self.inside = winding(self.probes, p, n, soften) * (0.5 / on_surface) > 0.5
 
     def iou(self, assembly) -> float:
         """Volume IoU of the assembly's union with the input, 0..1 (1 for no volume at all)."""
@@ -47,3 +69,25 @@ class Solid:
         filled = assembly.contains(self.probes).any(1)
         union = np.count_nonzero(filled | self.inside)
         return np.count_nonzero(filled & self.inside) / union if union else 1.0
+
+
+def winding(queries, points, normals, soften):
+    """Sum over the samples of (p - q) . n / |p - q|^3 at each query, the kernel softened by
+    ``soften`` (|p - q|^2 + soften^2): the winding number times 4 pi / (area per sample).
+
+    (k, 3), (m, 3), (m, 3) -> (k,).  Expanded into products (|p|^2 + |q|^2 - 2 q.p and
+    p.n - q.n) so that BLAS does the pairs, in float32 (the sum is thresholded at 1/2).
+    """
+    c = np.asarray(points, dtype=np.float64).mean(0)  # centred: the expansion cancels less
+    p = (np.asarray(points, dtype=np.float64) - c).astype(np.float32)
+    n = np.asarray(normals, dtype=np.float32)
+    q_all = (np.asarray(queries, dtype=np.float64) - c).astype(np.float32)
+    pn, pp = (p * n).sum(1), (p * p).sum(1)
+    out = np.empty(len(q_all))
+    for i in range(0, len(q_all), BLOCK):
+        q = q_all[i : i + BLOCK]
+        r2 = pp[None] + (q * q).sum(1)[:, None] - 2.0 * (q @ p.T)
+        np.maximum(r2, 0.0, out=r2)
+        r2 += np.float32(soften * soften)
+        out[i : i + BLOCK] = ((pn[None] - q @ n.T) / (r2 * np.sqrt(r2))).sum(1, dtype=np.float64)
+    return out
