@@ -80,7 +80,7 @@ SOLIDIFY = True  # ... and make solid primitives of touching plates that outline
 ROWS = True  # primitives in a row of equal ones (rows.py) pay ``whole_cost`` in the choice
 VOLUME = True  # the choice between answers also weighs the input's volume each one misses or adds
 # ... this much, as 1 - volume IoU (volume.py): a shell of plates over a rounded shape is not a blockout
-VOLUME_WEIGHT = 0.02
+VOLUME_WEIGHT = 0.04  # 0.02 while the inside was read from the nearest normal (docs/experiments.md)
 WHOLE = True  # let the decoded parts, kept whole, compete last at ``whole_cost`` (step 8; with completion)
 
 
