@@ -95,3 +95,18 @@ def test_the_choice_pays_for_the_volume_each_answer_misses(monkeypatch):
         missed = pp.VOLUME_WEIGHT * (1 - solid.iou(option))
         assert worth[True][source] - worth[False][source] == pytest.approx(missed, abs=1e-12)
     assert worth[True]["decoded"] - worth[False]["decoded"] > 0.01  # the shell misses most of it
+
+
+def test_a_box_over_sparse_teeth_is_not_a_blockout_of_them(monkeypatch):
+    """At Detail 0's price one box wins on the surface alone over a bar with six thin teeth;
+    most of that box is air between the teeth, and the volume keeps the teeth."""
+    from primitive_anything_addon.core.sampling import sample_union_surface
+    from tests.test_detail import comb
+
+    truth = comb(width=0.03)
+    points, normals, _ = sample_union_surface(truth, 4096, 0)
+    counts = {}
+    for on in (False, True):
+        monkeypatch.setattr(pp, "VOLUME", on)
+        counts[on] = len(postprocess_stage(truth.copy(), points, normals, Settings(detail=0.0), {}))
+    assert counts[False] == 1 and counts[True] == len(truth)
