@@ -13,6 +13,18 @@ def lamp():
                     [[0.3, 0.25, 0.04], [0.05, 0.05, 0.45], [0.3, 0.3, 0.2], [0.15, 0.05, 0.02]])
 
 
+def comb(teeth=6, width=0.05):
+    """A bar over a row of teeth: one box covers it roughly, seven boxes exactly.
+
+    The teeth are wide enough that the one box adds little air: over thinner, sparser teeth
+    (``width=0.03``) the volume the box adds outweighs even Detail 0's price, and every tooth is
+    kept (test_volume.py), which is the point of weighing volume."""
+    xs = np.linspace(-0.6, 0.6, teeth)
+    t = [[0, 0, 0.3]] + [[x, 0, -0.1] for x in xs]
+    s = [[0.7, 0.08, 0.06]] + [[width, 0.05, 0.35]] * teeth
+    return Assembly([0] * (teeth + 1), t, np.zeros((teeth + 1, 3)), s)
+
+
 def scattered(n=12, seed=1):
     """n random primitives of every kind, half of them tilted."""
     rng = np.random.default_rng(seed)

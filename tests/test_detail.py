@@ -3,21 +3,9 @@ import numpy as np
 import pytest
 
 from primitive_anything_addon.core.pipeline import InputError, Settings, postprocess_stage
-from primitive_anything_addon.core.primitives import Assembly
 from primitive_anything_addon.core.refine import PRIMITIVE_COST
 from primitive_anything_addon.core.sampling import sample_union_surface
-
-
-def comb(teeth=6, width=0.05):
-    """A bar over a row of teeth: one box covers it roughly, seven boxes exactly.
-
-    The teeth are wide enough that the one box adds little air: over thinner, sparser teeth
-    (``width=0.03``) the volume the box adds outweighs even Detail 0's price, and every tooth is
-    kept (test_volume.py), which is the point of weighing volume."""
-    xs = np.linspace(-0.6, 0.6, teeth)
-    t = [[0, 0, 0.3]] + [[x, 0, -0.1] for x in xs]
-    s = [[0.7, 0.08, 0.06]] + [[width, 0.05, 0.35]] * teeth
-    return Assembly([0] * (teeth + 1), t, np.zeros((teeth + 1, 3)), s)
+from tests.shapes import comb
 
 
 def test_the_middle_is_the_refinement_price_and_detail_lowers_it():

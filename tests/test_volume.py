@@ -6,9 +6,10 @@ from primitive_anything_addon.core import postprocess as pp
 from primitive_anything_addon.core.pipeline import Settings, postprocess_stage
 from primitive_anything_addon.core.primitives import Assembly
 from primitive_anything_addon.core.refine import subsample
+from primitive_anything_addon.core.sampling import sample_union_surface
 from primitive_anything_addon.core.fit import nearest
 from primitive_anything_addon.core.volume import Solid, winding
-from tests.shapes import cloud, lamp
+from tests.shapes import cloud, comb, lamp
 
 BOX = Assembly([0], [[0, 0, 0]], [[0, 0, 0]], [[0.6, 0.4, 0.3]])
 
@@ -100,9 +101,6 @@ def test_the_choice_pays_for_the_volume_each_answer_misses(monkeypatch):
 def test_a_box_over_sparse_teeth_is_not_a_blockout_of_them(monkeypatch):
     """At Detail 0's price one box wins on the surface alone over a bar with six thin teeth;
     most of that box is air between the teeth, and the volume keeps the teeth."""
-    from primitive_anything_addon.core.sampling import sample_union_surface
-    from tests.test_detail import comb
-
     truth = comb(width=0.03)
     points, normals, _ = sample_union_surface(truth, 4096, 0)
     counts = {}
