@@ -40,11 +40,6 @@ def nearest_rule(solid, points, normals):
     return ((solid.probes - points[j]) * normals[j]).sum(1) < 0
 
 
-def iou(a, b):
-    union = np.count_nonzero(a | b)
-    return np.count_nonzero(a & b) / union if union else 1.0
-
-
 def evaluate(count, first_seed, rule="winding"):
     """(name, volume IoU with the truth, seconds for the rule) for each synthetic object."""
     settings = pipeline.Settings()
@@ -59,7 +54,7 @@ def evaluate(count, first_seed, rule="winding"):
             inside = nearest_rule(solid, few, few_normals)
         seconds = time.perf_counter() - t  # the rule's own time
         true_inside = truth.transformed(M).contains(solid.probes).any(1)
-        yield name, iou(inside, true_inside), seconds
+        yield name, volume.mask_iou(inside, true_inside), seconds
 
 
 def main(argv=None):

@@ -66,9 +66,13 @@ class Solid:
         """Volume IoU of the assembly's union with the input, 0..1 (1 for no volume at all)."""
         if len(assembly) == 0:
             return 0.0 if self.inside.any() else 1.0
-        filled = assembly.contains(self.probes).any(1)
-        union = np.count_nonzero(filled | self.inside)
-        return np.count_nonzero(filled & self.inside) / union if union else 1.0
+        return mask_iou(assembly.contains(self.probes).any(1), self.inside)
+
+
+def mask_iou(a, b) -> float:
+    """IoU of two boolean masks over the same probes (1 when both are empty)."""
+    union = np.count_nonzero(a | b)
+    return np.count_nonzero(a & b) / union if union else 1.0
 
 
 def winding(queries, points, normals, soften):
