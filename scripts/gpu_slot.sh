@@ -4,13 +4,13 @@
 # validation loss against the bundled weights (evaluate.md) to $OUT.
 #
 #   device run, from this checkout (the checkpoint is gitignored, so it is carried when there is
-#   one; without it the slot starts from the bundled weights in git):
+#   one; without it the slot starts from training/lineage, the newest run's weights in git):
 #     command: bash scripts/gpu_slot.sh    carry: ["runs/main/ckpt.pt"]    timeout_s: 600
 #   then here: .venv/bin/python bench/bench_pipeline.py --weights <files_at>/weights --first-seed 10700000 ...
 #
 #   smoke test on the CPU first (a few steps):
 #     OUT=/tmp/gpu_smoke MINUTES=0.3 WORKERS=1 BATCH=8 PYTHON=.venv/bin/python bash scripts/gpu_slot.sh
-#   the same with a larger encoder, from the bundled weights (their size otherwise):
+#   the same with a larger encoder, from the newest weights (their size otherwise):
 #     OUT=/tmp/gpu_smoke MINUTES=0.3 WORKERS=1 BATCH=8 REENCODE="1024 128" PYTHON=.venv/bin/python bash scripts/gpu_slot.sh
 #   and with scheduled sampling (bench/bench_history.py: a right history fixes much of the count):
 #     OUT=/tmp/gpu_smoke MINUTES=0.3 WORKERS=1 BATCH=8 OWN_HISTORY=0.25 PYTHON=.venv/bin/python bash scripts/gpu_slot.sh
@@ -27,8 +27,8 @@ WORKERS=${WORKERS:-$(( $(nproc) > 3 ? $(nproc) - 2 : 1 ))}  # corpus generation 
 BATCH=${BATCH:-128}
 REENCODE=${REENCODE:-}                             # e.g. "1024 128": more points through more queries (train.py --reencode)
 OWN_HISTORY=${OWN_HISTORY:-}                       # e.g. 0.25: scheduled sampling (train.py --own-history)
-# the main run's checkpoint when carried, else the bundled weights (in git; fp16, fresh optimizer)
-INIT=${INIT:-$( [ -f runs/main/ckpt.pt ] && echo runs/main/ckpt.pt || echo primitive_anything_addon/weights )}
+# the main run's checkpoint when carried, else the newest run's weights (in git; fp16, fresh optimizer)
+INIT=${INIT:-$( [ -f runs/main/ckpt.pt ] && echo runs/main/ckpt.pt || echo training/lineage )}
 export PYTHONUNBUFFERED=1
 
 [ -e "$INIT" ] || { echo "no checkpoint or weights at $INIT"; exit 2; }

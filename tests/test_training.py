@@ -270,3 +270,26 @@ def test_a_run_leaves_no_progress_thread_behind(tmp_path):
     train_main(["--out", str(tmp_path / "run"), "--steps", "2", "--val-every", "2"] + TINY)
     assert not tqdm.tqdm._instances
     assert not [t for t in threading.enumerate() if type(t).__name__ == "TMonitor" and t.is_alive()]
+
+
+def _chain(info):
+    """A weights folder's training record and every record it started from, newest first."""
+    while info:
+        yield info
+        info = (info.get("init_from") or {}).get("training_info")
+
+
+def test_the_training_head_goes_on_from_the_bundled_weights():
+    """training/lineage keeps the newest run's export, bundled or not, because checkpoints are
+    not in git and a session's runs die with it; the next run starts from it (--init-from)."""
+    head_dir = os.path.join(ROOT, "training", "lineage")
+    with open(os.path.join(head_dir, "model.json"), encoding="utf-8") as fh:
+        head = json.load(fh)
+    with open(os.path.join(ROOT, "primitive_anything_addon", "weights", "model.json"), encoding="utf-8") as fh:
+        bundled = json.load(fh)
+    assert head["model"] == bundled["model"]
+    # The bundled run is the head itself or one of its ancestors, so training never forks away from it.
+    assert bundled["training"] in list(_chain(head["training"]))
+    assert head["training"]["lineage"]["steps"] >= bundled["training"]["lineage"]["steps"]
+    model = load_model(head_dir)
+    assert model.meta["model"] == bundled["model"]
