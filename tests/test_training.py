@@ -13,7 +13,7 @@ torch = pytest.importorskip("torch")
 from primitive_anything_addon.core.engine import load_model  # noqa: E402
 from training.data import (TRAIN_SEED_BASE, VALIDATION_SEED, CorpusBatches, jitter_history, own_history,  # noqa: E402
                            train_seed)
-from training.export import main as export_main  # noqa: E402
+from training.export import chain, main as export_main  # noqa: E402
 from training.loss import PrimitiveLoss, euler_to_matrix  # noqa: E402
 from training.model import ModelConfig, PrimitiveTransformer  # noqa: E402
 from training.train import main as train_main  # noqa: E402
@@ -272,12 +272,6 @@ def test_a_run_leaves_no_progress_thread_behind(tmp_path):
     assert not [t for t in threading.enumerate() if type(t).__name__ == "TMonitor" and t.is_alive()]
 
 
-def _chain(info):
-    """A weights folder's training record and every record it started from, newest first."""
-    while info:
-        yield info
-        info = (info.get("init_from") or {}).get("training_info")
-
 
 def test_the_training_head_goes_on_from_the_bundled_weights():
     """training/lineage keeps the newest run's export, bundled or not, because checkpoints are
@@ -289,7 +283,7 @@ def test_the_training_head_goes_on_from_the_bundled_weights():
         bundled = json.load(fh)
     assert head["model"] == bundled["model"]
     # The bundled run is the head itself or one of its ancestors, so training never forks away from it.
-    assert bundled["training"] in list(_chain(head["training"]))
+    assert bundled["training"] in list(chain(head["training"]))
     assert head["training"]["lineage"]["steps"] >= bundled["training"]["lineage"]["steps"]
     model = load_model(head_dir)
     assert model.meta["model"] == bundled["model"]

@@ -70,6 +70,13 @@ def load_start(path):
     return torch.load(path, map_location="cpu", weights_only=False)
 
 
+def chain(info):
+    """A run's training record and every record it started from (--init-from), newest first."""
+    while info:
+        yield info
+        info = (info.get("init_from") or {}).get("training_info")
+
+
 def lineage(info):
     """Totals over a run and the chain of runs it started from (--init-from, recorded under init_from).
 
@@ -78,7 +85,7 @@ def lineage(info):
     (minutes None when a run in the chain did not record them).
     """
     runs, steps, samples, minutes = 0, 0, 0, 0.0
-    while info:
+    for info in chain(info):
         runs += 1
         n = int(info.get("steps") or 0)
         steps += n
@@ -87,7 +94,6 @@ def lineage(info):
             minutes += float(info["training_minutes"])
         else:
             minutes = None
-        info = (info.get("init_from") or {}).get("training_info")
     return {"runs": runs, "steps": steps, "samples": samples,
             "training_minutes": None if minutes is None else round(minutes, 1)}
 
