@@ -272,7 +272,6 @@ def test_a_run_leaves_no_progress_thread_behind(tmp_path):
     assert not [t for t in threading.enumerate() if type(t).__name__ == "TMonitor" and t.is_alive()]
 
 
-
 def test_the_training_head_goes_on_from_the_bundled_weights():
     """training/lineage keeps the newest run's export, bundled or not, because checkpoints are
     not in git and a session's runs die with it; the next run starts from it (--init-from)."""
