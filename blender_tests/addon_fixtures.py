@@ -135,11 +135,19 @@ export_model(m, sys.argv[1], {"note": "random tiny model for tests"}, dtype=np.f
 """
 
 
+def _torch_python():
+    """An interpreter with torch for the export: this one, or the project's .venv when the
+    tests run under another Blender's Python (bpy 5.1+ is Python 3.13, with no torch)."""
+    probe = subprocess.run([sys.executable, "-c", "import torch"], capture_output=True)
+    venv = ROOT / ".venv" / "bin" / "python"
+    return sys.executable if probe.returncode == 0 or not venv.exists() else str(venv)
+
+
 @pytest.fixture(scope="session")
 def tiny_model_dir(tmp_path_factory):
     def export():
         out = tmp_path_factory.mktemp("tiny_model")
-        proc = subprocess.run([sys.executable, "-c", _TINY_MODEL, str(out), str(ROOT)],
+        proc = subprocess.run([_torch_python(), "-c", _TINY_MODEL, str(out), str(ROOT)],
                               capture_output=True, text=True, timeout=300)
         return out, proc
 

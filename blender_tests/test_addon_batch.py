@@ -30,7 +30,7 @@ def scene_file(clean_scene, tmp_path):
 def batch(*args, tmp_path):
     env = {**os.environ, "BLENDER_USER_RESOURCES": str(tmp_path / "user")}
     return subprocess.run([sys.executable, str(SCRIPT), *map(str, args)], capture_output=True,
-                          text=True, timeout=300, env=env, cwd=tmp_path)
+                          text=True, timeout=120, env=env, cwd=tmp_path)
 
 
 def test_batch_writes_blend_json_and_glb(scene_file, tiny_model_dir, tmp_path):

@@ -32,6 +32,21 @@ FORMATS = (".blend", ".json", ".glb", ".gltf")
 SURFACE_TYPES = {"MESH", "CURVE", "SURFACE", "FONT", "META"}
 OPTION_NAMES = {"n_points": "points"}  # operator property -> command-line option, where they differ
 
+# Blender's bpy module (not the Blender program) fails at exit while a script's classes are
+# still registered (4.5 hangs, 4.2 crashes with SIGSEGV), so what main() registers it
+# unregisters again.  4.2's module also crashes on exit after any glTF export, its own
+# exporter's classes included, so there the process leaves without Python's teardown.
+_EXIT_UNDO = []
+_GLTF_EXPORTED = []
+
+
+def leave(code):
+    if _GLTF_EXPORTED and not bpy.app.binary_path and bpy.app.version < (4, 3):
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(code)
+    sys.exit(code)
+
 
 def parse_args(argv):
     ap = argparse.ArgumentParser(prog="batch_abstract.py", description=__doc__.splitlines()[0])
@@ -69,13 +84,15 @@ def script_argv():
 
 
 def addon_package():
-    """The add-on's package name, registering it from this checkout when Blender has not."""
+    """The add-on's package name, registering it from this checkout when Blender has not
+    (and unregistering it again at exit, _EXIT_UNDO)."""
     cls = getattr(bpy.types, OPERATOR_CLASS, None)
     if cls is None:
         sys.path.insert(0, str(REPO))
         import primitive_anything_addon
 
         primitive_anything_addon.register()
+        _EXIT_UNDO.append(primitive_anything_addon.unregister)
         cls = getattr(bpy.types, OPERATOR_CLASS)
     return cls.__module__.rsplit(".blender", 1)[0]
 
@@ -150,6 +167,7 @@ def save_gltf(context, path, collections):
         obj.select_set(obj in prims)
     fmt = "GLB" if path.suffix.lower() == ".glb" else "GLTF_SEPARATE"
     bpy.ops.export_scene.gltf(filepath=str(path), export_format=fmt, use_selection=True)
+    _GLTF_EXPORTED.append(path)
     return [path]
 
 
@@ -193,6 +211,9 @@ def main(argv):
     except Exception as e:  # a bug: still one line and exit code 1, as promised above
         print(f"error: internal error ({type(e).__name__}: {e})", file=sys.stderr)
         return 1
+    finally:
+        while _EXIT_UNDO:
+            _EXIT_UNDO.pop()()
     count = sum(len(c.objects) for c in collections.values())
     print(f"abstracted {len(objs)} object(s) into {count} primitives")
     for path in written:
@@ -201,4 +222,4 @@ def main(argv):
 
 
 if __name__ == "__main__":
-    sys.exit(main(script_argv()))
+    leave(main(script_argv()))

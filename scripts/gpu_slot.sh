@@ -14,6 +14,9 @@
 #     OUT=/tmp/gpu_smoke MINUTES=0.3 WORKERS=1 BATCH=8 REENCODE="1024 128" PYTHON=.venv/bin/python bash scripts/gpu_slot.sh
 #   and with scheduled sampling (bench/bench_history.py: a right history fixes much of the count):
 #     OUT=/tmp/gpu_smoke MINUTES=0.3 WORKERS=1 BATCH=8 OWN_HISTORY=0.25 PYTHON=.venv/bin/python bash scripts/gpu_slot.sh
+#   The device's image has Python 3.12, NumPy 2.5 and torch 2.11 (no trimesh, which training does
+#   not need). The last smoke test above also ran under NumPy 2.4.6 and torch 2.13 (a Python 3.11
+#   venv with numpy>=2, torch, scipy and tqdm; 2026-12-23), as did tests/ (438 passed).
 #
 # Why a new run and not a resume: the main run's cosine schedule is spent (its rate is at the
 # floor), and a slot is worth many CPU hours, so it gets its own warm-up and cosine.  Data seed 2
