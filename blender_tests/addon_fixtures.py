@@ -7,6 +7,7 @@ disable the extension).  Import the fixtures into a test module with
 ``from addon_fixtures import *``.
 """
 import importlib
+import importlib.util
 import os
 import subprocess
 import sys
@@ -138,9 +139,8 @@ export_model(m, sys.argv[1], {"note": "random tiny model for tests"}, dtype=np.f
 def _torch_python():
     """An interpreter with torch for the export: this one, or the project's .venv when the
     tests run under another Blender's Python (bpy 5.1+ is Python 3.13, with no torch)."""
-    probe = subprocess.run([sys.executable, "-c", "import torch"], capture_output=True)
     venv = ROOT / ".venv" / "bin" / "python"
-    return sys.executable if probe.returncode == 0 or not venv.exists() else str(venv)
+    return sys.executable if importlib.util.find_spec("torch") or not venv.exists() else str(venv)
 
 
 @pytest.fixture(scope="session")

@@ -18,7 +18,7 @@ python_of() {  # Blender 4.x and 5.0 embed Python 3.11; 5.1 and later 3.13
     case "$1" in 4.*|5.0.*) echo 3.11 ;; *) echo 3.13 ;; esac
 }
 
-numpy_of() {  # the NumPy generation each embeds (the bpy wheels do not pin one)
+numpy_of() {  # the bpy wheels pin none: 1.26 as Blender bundles it, a NumPy 2 for Python 3.13
     case "$1" in 4.*|5.0.*) echo numpy==1.26.4 ;; *) echo numpy==2.5.5 ;; esac
 }
 
