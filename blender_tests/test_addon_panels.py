@@ -1,0 +1,92 @@
+"""Every panel and menu entry of the add-on draws in this Blender.
+
+Background mode never draws the UI, and a wrong name only shows up in a drawn panel: an icon
+that this release renamed raises inside draw(), so the panel comes up empty, and a property
+name that does not exist leaves a blank row.  So each draw function runs here against a
+layout that records what it is asked for, and every name is looked up in this Blender's own
+tables.  run_tests.sh runs this under each tested release.
+"""
+import importlib
+import types
+
+from addon_fixtures import *  # noqa: F401,F403  (first: it redirects Blender's user folder)
+from addon_fixtures import MODULE
+
+import bpy
+
+ICONS = {i.identifier for i in bpy.types.UILayout.bl_rna.functions["label"].parameters["icon"].enum_items}
+
+
+class RecordingLayout:
+    """Stands in for bpy.types.UILayout: sub-layouts share one log of (call, data, name, icon)."""
+
+    def __init__(self, log=None):
+        self.log = [] if log is None else log
+
+    def column(self, **kwargs):
+        return RecordingLayout(self.log)
+
+    row = column
+
+    def separator(self, **kwargs):
+        pass
+
+    def prop(self, data, name, **kwargs):
+        self.log.append(("prop", data, name, kwargs.get("icon")))
+
+    def operator(self, idname, **kwargs):
+        self.log.append(("operator", None, idname, kwargs.get("icon")))
+        return types.SimpleNamespace()
+
+    def label(self, **kwargs):
+        self.log.append(("label", None, kwargs.get("text"), kwargs.get("icon")))
+
+
+def draw(function, context, owner=None):
+    """Run a Panel.draw or a menu function with a recording layout; -> its log."""
+    layout = RecordingLayout()
+    me = types.SimpleNamespace(layout=layout)
+    if owner is not None and hasattr(owner, "setup"):
+        me.setup = types.MethodType(owner.setup, me)
+    function(me, context)
+    return layout.log
+
+
+def operator_exists(idname):
+    category, name = idname.split(".")
+    try:
+        getattr(getattr(bpy.ops, category), name).get_rna_type()
+    except (AttributeError, KeyError):
+        return False
+    return True
+
+
+def check(log):
+    assert log, "the draw function drew nothing"
+    for call, data, name, icon in log:
+        assert icon is None or icon in ICONS, f"icon {icon!r} is not one of Blender {bpy.app.version_string}'s"
+        if call == "prop":
+            assert name in data.bl_rna.properties.keys(), f"no property {name!r} on {data.bl_rna.identifier}"
+        if call == "operator":
+            assert operator_exists(name), f"no operator {name!r}"
+
+
+def test_every_panel_draws_names_this_blender_has(clean_scene):
+    ui = importlib.import_module(f"{MODULE}.blender.ui")
+    bpy.ops.mesh.primitive_cube_add()
+    drawn = {}
+    for cls in ui.classes:
+        drawn[cls.__name__] = draw(cls.draw, bpy.context, cls)
+        check(drawn[cls.__name__])
+    shown = {name for log in drawn.values() for call, _, name, _ in log if call == "prop"}
+    assert {"n_points", "seed", "detail", "max_primitives", "hide_source"} <= shown
+
+
+def test_the_operator_panel_and_the_menus_draw_names_this_blender_has(clean_scene):
+    ui = importlib.import_module(f"{MODULE}.blender.ui")
+    io_ops = importlib.import_module(f"{MODULE}.blender.io_ops")
+    layout = RecordingLayout()
+    ui.draw_settings(layout, bpy.context.scene.primitive_anything)  # what Adjust Last Operation shows
+    check(layout.log)
+    for menu in (ui.menu_object, io_ops.menu_import, io_ops.menu_export):
+        check(draw(menu, bpy.context))
