@@ -4,6 +4,7 @@
 """
 from addon_fixtures import *  # noqa: F401,F403  (first: it redirects Blender's user folder)
 from addon_fixtures import make_chair
+from helpers.layout import draw
 
 import importlib.util
 import json
@@ -224,16 +225,13 @@ def test_bundled_model_on_suzanne(clean_scene, bundled_model):
 
 def test_panel_counts_what_the_operator_will_take(tiny):
     """Selecting a chair and its primitives said '7 objects selected'; the operator takes one."""
-    from types import SimpleNamespace
-
     chair = make_chair()
     run_abstract([chair], **FAST)
     _, prims = primitives_of(chair.name)
-    labels = []
-    layout = SimpleNamespace(operator=lambda *a, **k: None, label=lambda text="", **k: labels.append(text))
     panel = importlib.import_module(f"{MODULE}.blender.ui").VIEW3D_PT_primitive_anything
     with bpy.context.temp_override(selected_objects=[chair, *prims]):
-        panel.draw(SimpleNamespace(layout=layout), bpy.context)
+        log = draw(panel.draw, bpy.context)
+    labels = [text for call, _, text, _ in log if call == "label"]
     assert labels == ["1 object to abstract"]
 
 

@@ -14,12 +14,10 @@ cd "$(dirname "$0")/.."
 OTHER_BLENDERS=${OTHER_BLENDERS-"4.5.18 5.3.1"}
 PYTEST_PIN=pytest==9.2.0
 
-python_of() {  # Blender 4.x and 5.0 embed Python 3.11; 5.1 and later 3.13
-    case "$1" in 4.*|5.0.*) echo 3.11 ;; *) echo 3.13 ;; esac
-}
-
-numpy_of() {  # the bpy wheels pin none: 1.26 as Blender bundles it, a NumPy 2 for Python 3.13
-    case "$1" in 4.*|5.0.*) echo numpy==1.26.4 ;; *) echo numpy==2.5.5 ;; esac
+# "<Python> <NumPy pin>" of a release: 4.x and 5.0 embed Python 3.11 with NumPy 1.26, 5.1 and
+# later Python 3.13 with a NumPy 2 (the bpy wheels pin no NumPy)
+python_and_numpy() {
+    case "$1" in 4.*|5.0.*) echo "3.11 numpy==1.26.4" ;; *) echo "3.13 numpy==2.5.5" ;; esac
 }
 
 find_python() {
@@ -33,11 +31,12 @@ find_python() {
 status=0
 for version in $OTHER_BLENDERS; do
     venv=".venv-blender-$version"
-    want="bpy==$version $(numpy_of "$version") $PYTEST_PIN"
+    read -r python numpy <<< "$(python_and_numpy "$version")"
+    want="bpy==$version $numpy $PYTEST_PIN"
     if [ ! -x "$venv/bin/python" ]; then
-        py=$(find_python "$(python_of "$version")")
+        py=$(find_python "$python")
         if [ -z "$py" ]; then
-            echo "== Blender $version: SKIPPED, no Python $(python_of "$version") on this machine"
+            echo "== Blender $version: SKIPPED, no Python $python on this machine"
             continue
         fi
         "$py" -m venv "$venv"
