@@ -10,31 +10,9 @@ import importlib
 
 from addon_fixtures import *  # noqa: F401,F403  (first: it redirects Blender's user folder)
 from addon_fixtures import MODULE
-from helpers.layout import RecordingLayout, draw
+from helpers.layout import RecordingLayout, check, draw
 
 import bpy
-
-ICONS = {i.identifier for i in bpy.types.UILayout.bl_rna.functions["label"].parameters["icon"].enum_items}
-
-
-def operator_exists(idname):
-    category, name = idname.split(".")
-    try:
-        getattr(getattr(bpy.ops, category), name).get_rna_type()
-    except (AttributeError, KeyError):
-        return False
-    return True
-
-
-def check(log):
-    assert log, "the draw function drew nothing"
-    for call, data, name, icon in log:
-        assert icon is None or icon in ICONS, f"icon {icon!r} is not one of Blender {bpy.app.version_string}'s"
-        if call == "prop":
-            assert name in data.bl_rna.properties.keys(), f"no property {name!r} on {data.bl_rna.identifier}"
-        if call == "operator":
-            assert operator_exists(name), f"no operator {name!r}"
-
 
 def test_every_panel_draws_names_this_blender_has(clean_scene):
     ui = importlib.import_module(f"{MODULE}.blender.ui")

@@ -29,6 +29,11 @@ class RecordingLayout:
     def label(self, **kwargs):
         self.log.append(("label", None, kwargs.get("text"), kwargs.get("icon")))
 
+    def progress(self, **kwargs):
+        for name in kwargs:  # a keyword this Blender's UILayout.progress does not take would raise
+            self.log.append(("argument", "progress", name, None))
+        self.log.append(("progress", None, kwargs.get("text"), None))
+
 
 def draw(function, context, owner=None):
     """Run a Panel.draw or a menu function with a recording layout; -> its log."""
@@ -38,3 +43,31 @@ def draw(function, context, owner=None):
         me.setup = types.MethodType(owner.setup, me)
     function(me, context)
     return layout.log
+
+
+def _operator_exists(bpy, idname):
+    category, name = idname.split(".")
+    try:
+        getattr(getattr(bpy.ops, category), name).get_rna_type()
+    except (AttributeError, KeyError):
+        return False
+    return True
+
+
+def check(log):
+    """Every name a draw function used (icons, properties, operators, keywords) exists in the
+    running Blender's own tables."""
+    import bpy
+
+    icons = {i.identifier for i in bpy.types.UILayout.bl_rna.functions["label"].parameters["icon"].enum_items}
+    assert log, "the draw function drew nothing"
+    for call, data, name, icon in log:
+        assert icon is None or icon in icons, f"icon {icon!r} is not one of Blender {bpy.app.version_string}'s"
+        if call == "prop":
+            assert name in data.bl_rna.properties.keys(), f"no property {name!r} on {data.bl_rna.identifier}"
+        if call == "operator":
+            assert _operator_exists(bpy, name), f"no operator {name!r}"
+        if call == "argument":
+            function = bpy.types.UILayout.bl_rna.functions.get(data)
+            assert function is not None, f"no UILayout.{data}"
+            assert name in function.parameters.keys(), f"UILayout.{data} takes no {name!r}"

@@ -3,13 +3,14 @@
 props.py      settings (scene property group, shared with the operator)
 mesh_input.py evaluated object -> world-space NumPy triangles
 operators.py  Object > Abstract to Primitives
+background.py a click: the work in a worker thread, polled by the operator's modal timer
 objects.py    core Assembly <-> collections of cube / cylinder / UV sphere objects
 io_ops.py     File > Import / Export > Primitive Assembly (.json)
 ui.py         View3D sidebar panel "Primitives" and menu entries
 """
 import bpy
 
-from . import io_ops, operators, props, ui
+from . import background, io_ops, operators, props, ui
 
 _classes = props.classes + operators.classes + io_ops.classes + ui.classes
 _register_classes, _unregister_classes = bpy.utils.register_classes_factory(_classes)
@@ -29,6 +30,7 @@ def register():
 
 
 def unregister():
+    background.stop_all()
     for menu, fn in reversed(_MENUS):
         menu.remove(fn)
     props.unregister_props()

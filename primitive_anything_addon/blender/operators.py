@@ -1,7 +1,9 @@
 """The abstract operator: read from Blender -> call the core -> write to Blender.
 
 Atomic: every selected object is read and abstracted first; objects are created only
-once all of them succeeded, so an error leaves the file exactly as it was.
+once all of them succeeded, so an error leaves the file exactly as it was.  A click runs
+the core in a worker thread and keeps Blender responsive (background.py); execute(), which
+scripts, background mode and Adjust Last Operation call, waits for it.
 """
 import json
 import time
@@ -9,7 +11,7 @@ import time
 import bpy
 
 from ..core.primitives import count_text
-from . import objects, props
+from . import background, objects, props
 from .mesh_input import GeometryError, has_geometry_type
 
 
@@ -28,39 +30,63 @@ def pick_sources(context):
     return sorted(sources, key=lambda o: o.name), skipped
 
 
-def compute(context, sources, settings):
-    """Abstract every source; returns the core results in the same order.  Raises UserError."""
+def load(context):
+    """The model from the preferences' folder (else the bundled one).  Raises UserError."""
     from ..core.engine import WeightsError, load_model
-    from ..core.pipeline import InputError, abstract_mesh
-    from .mesh_input import world_geometry
 
     folder = props.weights_directory(context)
     try:
-        model = load_model(folder)
+        return load_model(folder)
     except WeightsError as e:
         hint = f"check the Model Folder {folder}" if folder else "reinstall the extension"
         raise UserError(f"The model could not be loaded: {e} ({hint})") from None
+
+
+def read_inputs(context, sources, seed):
+    """[(name, vertices, faces)]: each source's evaluated world geometry (bpy: main thread only).
+    Raises UserError."""
+    from .mesh_input import world_geometry
+
     depsgraph = context.evaluated_depsgraph_get()
+    inputs = []
+    for obj in sources:
+        try:
+            vertices, faces = world_geometry(obj, depsgraph, seed=seed)
+        except GeometryError as e:
+            raise UserError(f"{obj.name}: {e}") from None
+        except MemoryError:
+            raise UserError(f"{obj.name}: out of memory; lower Surface Points or decimate it") from None
+        inputs.append((obj.name, vertices, faces))
+    return inputs
+
+
+def compute(context, sources, settings):
+    """Abstract every source, waiting for it; returns the core results in the same order.
+    Raises UserError.  The cursor shows the percentage done (all Blender can show while busy)."""
+    from ..core import progress
+    from ..core.job import JobError, abstract_all
+
+    model = load(context)
+    inputs = read_inputs(context, sources, settings.seed)
     wm = context.window_manager
-    wm.progress_begin(0, 2 * len(sources))  # two steps per object: read, abstract
-    results = []
+    wm.progress_begin(0, 100 * len(inputs))
+    at = [0]
+
+    def started(i):
+        at[0] = i
+        wm.progress_update(100 * i)
+
+    def listen(stage):
+        if stage is not None:
+            wm.progress_update(int(100 * (at[0] + progress.fraction(stage))))
+
     try:
-        for i, obj in enumerate(sources):
-            try:
-                vertices, faces = world_geometry(obj, depsgraph, seed=settings.seed)
-                wm.progress_update(2 * i + 1)
-                result = abstract_mesh(vertices, faces, settings, model=model)
-            except (GeometryError, InputError) as e:
-                raise UserError(f"{obj.name}: {e}") from None
-            except MemoryError:
-                raise UserError(f"{obj.name}: out of memory; lower Surface Points or decimate it") from None
-            if len(result.assembly) == 0:
-                raise UserError(f"{obj.name}: the model made no primitives")
-            results.append(result)
-            wm.progress_update(2 * i + 2)
+        with progress.reporting(listen):
+            return abstract_all(inputs, settings, model, on_start=started)
+    except JobError as e:
+        raise UserError(str(e)) from None
     finally:
         wm.progress_end()
-    return results
 
 
 def write_results(context, sources, results, options, settings_json):
@@ -100,6 +126,9 @@ class OBJECT_OT_primitive_anything_abstract(bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
+        if background.running() is not None:
+            cls.poll_message_set("Already abstracting (Esc cancels)")
+            return False
         if context.mode != "OBJECT":
             cls.poll_message_set("Switch to Object Mode first")
             return False
@@ -116,34 +145,58 @@ class OBJECT_OT_primitive_anything_abstract(bpy.types.Operator):
 
         draw_settings(self.layout, self)
 
-    def execute(self, context):
+    def _prepare(self, context):
+        """The settings and the sources, as both ways of running share them.
+        -> (settings, sources, skipped), or None after reporting why there is nothing to do."""
         props.fill_unset(self, context.scene.primitive_anything)
         sources, skipped = pick_sources(context)
         if not sources:
             self.report({"ERROR"}, "Nothing to abstract: select a mesh, curve, text or metaball object")
+            return None
+        return props.core_settings(self), sources, skipped
+
+    def _conclude(self, context, sources, skipped, results, seconds):
+        """Write the results into the scene.  -> the message to report"""
+        made = write_results(context, sources, results, props.output_options(self),
+                             json.dumps(props.settings_dict(self)))
+        count = sum(len(c.objects) for c in made)
+        what = f"'{sources[0].name}'" if len(sources) == 1 else f"{len(sources)} objects"
+        notes = [f"skipped {count_text(skipped, 'other selected object')}"] if skipped else []
+        if self.parent_to_source and not all(objects.can_parent(s) for s in sources):
+            notes.append("curves are not parented, Blender would move the primitives along the path")
+        note = f" ({'; '.join(notes)})" if notes else ""
+        took = f"{seconds:.1f}" if seconds >= 1 else f"{seconds:.2f}"
+        return f"Made {count_text(count)} from {what} in {took} s{note}"
+
+    def execute(self, context):
+        started = self._prepare(context)
+        if started is None:
             return {"CANCELLED"}
-        start = time.perf_counter()
+        settings, sources, skipped = started
+        t = time.perf_counter()
         try:
-            settings = props.core_settings(self)
             results = compute(context, sources, settings)
-            made = write_results(context, sources, results, props.output_options(self),
-                                 json.dumps(props.settings_dict(self)))
+            message = self._conclude(context, sources, len(skipped), results, time.perf_counter() - t)
         except UserError as e:
             self.report({"ERROR"}, str(e))
             return {"CANCELLED"}
         except Exception as e:  # a bug: still a report, never a traceback, and the file unchanged
             self.report({"ERROR"}, f"Primitive Anything failed ({type(e).__name__}: {e})")
             return {"CANCELLED"}
-        count = sum(len(c.objects) for c in made)
-        what = f"'{sources[0].name}'" if len(sources) == 1 else f"{len(sources)} objects"
-        notes = [f"skipped {count_text(len(skipped), 'other selected object')}"] if skipped else []
-        if self.parent_to_source and not all(objects.can_parent(s) for s in sources):
-            notes.append("curves are not parented, Blender would move the primitives along the path")
-        note = f" ({'; '.join(notes)})" if notes else ""
-        seconds = time.perf_counter() - start
-        took = f"{seconds:.1f}" if seconds >= 1 else f"{seconds:.2f}"
-        self.report({"INFO"}, f"Made {count_text(count)} from {what} in {took} s{note}")
+        self.report({"INFO"}, message)
         return {"FINISHED"}
+
+    def invoke(self, context, event):
+        """A click: the work in a worker thread (background.py), unless Blender cannot poll it."""
+        if not background.wanted(context):
+            return self.execute(context)
+        return background.begin(self, context)
+
+    def modal(self, context, event):
+        return self._run.on_event(context, event.type, event.value, self.report)
+
+    def cancel(self, context):
+        self._run.abandon(context)
 
 
 classes = (OBJECT_OT_primitive_anything_abstract,)

@@ -100,9 +100,14 @@ class PRIMITIVE_ANYTHING_AP_preferences(bpy.types.AddonPreferences):
     weights_dir: StringProperty(
         name="Model Folder", subtype="DIR_PATH", default="",
         description="Folder with model.json and model.npz to use instead of the bundled model (empty: bundled)")
+    work_in_background: BoolProperty(
+        name="Work in the Background", default=True,
+        description="Abstract in a worker thread so that Blender stays responsive (Esc cancels); "
+                    "off: Blender waits until the result is there")
 
     def draw(self, context):
         self.layout.prop(self, "weights_dir")
+        self.layout.prop(self, "work_in_background")
 
 
 def weights_directory(context):

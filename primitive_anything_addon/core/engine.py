@@ -12,6 +12,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from . import progress
 from . import tokenizer as tok
 from .decoding import DecodeOptions, choose_each
 from .primitives import Assembly
@@ -294,6 +295,7 @@ class Model:
         cache.keep(np.zeros(len(live), dtype=np.int64))
         f = np.repeat(f, len(live), 0)
         for j in range(max(n_max, default=0)):
+            progress.check()
             eos = self.eos_probability(f)
             go = [b for b, i in enumerate(live) if j < n_max[i] and not (j >= options[i].min_primitives and eos[b] > 0.5)]
             if len(go) < len(live):

@@ -21,6 +21,7 @@ from functools import lru_cache
 
 import numpy as np
 
+from . import progress
 from .distance import closest, contains, norm3, signed_distance
 from .primitives import CUBOID, CYLINDER, ELLIPSOID, Assembly
 from .sampling import CONTACT_EPS
@@ -226,6 +227,7 @@ def evaluate(assembly: Assembly, layout: Layout, points, all_samples=False) -> E
     too, and every signed distance is exact (pruning needs both: removing a primitive
     uncovers what it buried and hands its points to the second-nearest primitive).
     """
+    progress.check()
     o = layout.owner
     x, normal, weight = quadrature(assembly, layout)
     cover = contains(assembly, x + CONTACT_EPS * normal)  # (K, n)

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import progress
 from .canonical import canonicalize
 from .distance import contains, signed_distance
 from .fit import Layout, evaluate, nearest, per_primitive, quadrature, score
@@ -76,6 +77,7 @@ def switch_kinds(a: Assembly, points, normals=None, *, mirror=None, seed=0):
         cols = [i] if j < 0 or j == i else [i, j]
         best = None
         for kind, R, s in trials(a, i):
+            progress.check()
             b = _replaced(a, i, kind, R, s)
             if len(cols) == 2:
                 image = reflect(b.subset([i]), mirror)

@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import normalize
+from . import normalize, progress
 from .decoding import DecodeOptions
 from .price import Price
 from .primitives import Assembly
@@ -200,6 +200,7 @@ def abstract_mesh(vertices, faces, settings: Settings | None = None, model=None)
     settings = settings or Settings()
     settings.check()
     t0 = time.perf_counter()
+    progress.stage("sampling")
     points, normals, M = input_samples(vertices, faces, settings)
     sampling = time.perf_counter() - t0
     result = abstract_points(points, normals, settings, model)
@@ -234,6 +235,7 @@ def abstract_points(points, normals, settings: Settings | None = None, model=Non
     model = model or load_model()
     timings = {}
     t = time.perf_counter()
+    progress.stage("model")
     sub = decoder_samples(points, model, settings.seed)
     tokens, assembly = best_attempt(model, points, normals, sub, settings)
     timings["model"] = time.perf_counter() - t

@@ -50,6 +50,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import progress
 from .boards import MAX_BOARDS, board_boxes
 from .canonical import canonicalize
 from .complete import MAX_PRIMITIVES
@@ -105,6 +106,7 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
     plate groups made solid (solidify.py), "worth": {source:
     what the choice minimized}, "options": {source: Assembly}}
     """
+    progress.stage("refine")
     points = np.asarray(points, dtype=np.float64)
     nan = float("nan")
     before = score(assembly, points, seed) if measure and len(assembly) and len(points) else nan
@@ -126,20 +128,24 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
         a, _ = switch_kinds(a, points, normals, mirror=plane, seed=seed)
     options, sources = [a], ["decoded"]
     if complete and refine and len(points) and strength > 0:
+        progress.stage("complete")
         done, report = complete_assembly(a, points, normals, mirror=plane, max_primitives=max_primitives, seed=seed,
                                          cost=cost * strength)
         if report["rounds"]:
             options.append(done), sources.append("completed")
         if SCRATCH:
+            progress.stage("scratch")
             fresh, _ = complete_assembly(Assembly(), points, normals, mirror=plane, max_primitives=max_primitives,
                                          seed=seed, cost=cost * strength)
             if len(fresh):
                 options.append(fresh), sources.append("scratch")
         if BOARDS:
+            progress.stage("boards")
             panels = from_boards(points, normals, plane, strength=strength, seed=seed, prune=prune, merge=merge,
                                  max_primitives=max_primitives, cost=cost)
             if len(panels):
                 options.append(panels), sources.append("boards")
+    progress.stage("choose")
     few, few_normals = subsample(points, normals, seed)  # fusion and the choice need shape, not density
     if FUSE and refine and len(points) and strength > 0:
         options = [fuse(o, few, few_normals, mirror=plane, cost=unit(cost) * strength, seed=seed)[0] for o in options]
@@ -186,6 +192,7 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
         return a, after, w, done
 
     pick = int(np.nanargmin(worth)) if len(options) > 1 and not np.isnan(worth).all() else 0
+    progress.stage("finish")
     a, after, worth[pick], done = finish(pick)
     # The volume judges finished answers only: the panel answer's plates are a shell until
     # solidify makes them solid (an armchair's arms), so the surface picks first; another
@@ -210,6 +217,7 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
     # would otherwise be spent on about half the symmetric inputs for nothing.
     if WHOLE and complete and refine and len(points) and strength > 0 and 0 < len(assembly) <= max_primitives \
             and len(options) > 1 and (plane is None or _in_pairs(decoded, plane)):
+        progress.stage("whole")
         whole = refine_assembly(decoded, points, normals, strength, seed, prune=False, merge=False,
                                 cost=unit(cost), mirror=plane)
         whole = snap_contacts(whole, snap_tolerance, mirror=plane) if snap else whole  # same count, by the check

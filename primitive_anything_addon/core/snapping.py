@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import progress
 from .distance import support, volumes
 from .primitives import CUBOID, CYLINDER, Assembly
 from .symmetry import enforce, mirror_partners
@@ -110,6 +111,7 @@ def snap_contacts(assembly: Assembly, tolerance=TOLERANCE, angle=ANGLE, mirror=N
     order = np.argsort(-volumes(a), kind="stable")
     cos_limit = np.cos(angle)
     for rank, i in enumerate(order[1:], start=1):
+        progress.check()
         # Closest snap per moving side of i: key (axis k, direction) -> (gap, m, offset, j)
         best = {}
         radius = np.linalg.norm(a.scale, axis=1)  # bounding spheres of every kind

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import progress
 from .canonical import SYMMETRY_GROUPS, _permuted_scale, canonicalize
 from .distance import support
 from .fit import nearest
@@ -60,6 +61,7 @@ class Mirror:
 # ----------------------------------------------------------------------------- detection
 def mirror_error(points, plane: Mirror):
     """Mean distance from each mirrored point to the cloud (equal to the reverse direction)."""
+    progress.check()
     _, d = nearest(plane.reflect(points), points)
     return float(d.mean())
 
@@ -81,6 +83,7 @@ def _improve(points, plane: Mirror, steps=ICP_STEPS):
     differences along its normal; refit both while that clearly lowers the error."""
     best, err = plane, mirror_error(points, plane)
     for _ in range(steps):
+        progress.check()
         idx, _ = nearest(best.reflect(points), points)
         diff = points - points[idx]
         keep = np.linalg.norm(diff, axis=1) > 1e-9

@@ -1,0 +1,121 @@
+"""Abstract several meshes in a worker thread, with progress and cancelling.
+
+An abstraction takes seconds (tens for a detailed mesh on a slow machine), and an operator
+that runs it in Blender's main thread freezes the whole window meanwhile.  So the operator
+reads each object's geometry on the main thread (bpy is not thread-safe), hands the arrays
+to a Job, and polls it from a timer while Blender keeps drawing; Esc calls ``cancel``, and
+the pipeline stops at its next score evaluation (progress.Cancelled).  Nothing here touches
+bpy, and ``abstract_all`` is the same work for callers that wait (execute(), scripts).
+
+    job = Job([("Chair", vertices, faces)], Settings(), model).start()
+    while not job.done: ...           # job.fraction, job.status() for the user
+    job.results or job.error or job.cancelled
+"""
+from __future__ import annotations
+
+import threading
+import time
+
+from . import progress
+from .pipeline import InputError, abstract_mesh
+
+
+class JobError(Exception):
+    """One line for the user: which input failed and why."""
+
+
+def abstract_all(inputs, settings, model, on_start=None):
+    """Abstract every (name, vertices, faces) of ``inputs`` in turn.  -> [pipeline.Result]
+
+    on_start : called with each input's index before its work starts
+    Raises JobError (the first input that fails, by name) or progress.Cancelled.
+    """
+    results = []
+    for i, (name, vertices, faces) in enumerate(inputs):
+        if on_start is not None:
+            on_start(i)
+        try:
+            result = abstract_mesh(vertices, faces, settings, model=model)
+        except InputError as e:
+            raise JobError(f"{name}: {e}") from None
+        except MemoryError:
+            raise JobError(f"{name}: out of memory; lower Surface Points or decimate it") from None
+        if len(result.assembly) == 0:
+            raise JobError(f"{name}: the model made no primitives")
+        results.append(result)
+    return results
+
+
+class Job:
+    """``abstract_all`` in a daemon thread.  Read its state from any thread; once ``done``,
+    exactly one of ``results``, ``error`` (a line for the user) and ``cancelled`` is set."""
+
+    def __init__(self, inputs, settings, model):
+        if not inputs:
+            raise ValueError("a job needs at least one input")
+        self.inputs, self.settings, self.model = list(inputs), settings, model
+        self.results, self.error, self.cancelled = None, None, False
+        self.index, self.stage = 0, None
+        self.seconds = None  # the work's own time, once done
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, name="primitive_anything", daemon=True)
+
+    def start(self):
+        self._thread.start()
+        return self
+
+    def cancel(self):
+        """Ask the work to stop; it does within one score evaluation (``done`` turns true)."""
+        self._stop.set()
+
+    @property
+    def cancelling(self):
+        return self._stop.is_set()
+
+    @property
+    def done(self):
+        return self._thread.ident is not None and not self._thread.is_alive()
+
+    def wait(self, timeout=None):
+        """Block until done or ``timeout`` seconds have passed.  -> done"""
+        self._thread.join(timeout)
+        return self.done
+
+    @property
+    def fraction(self):
+        """Share of the whole job done, by inputs and their stages (0..1)."""
+        if self.done:
+            return 1.0
+        return (self.index + progress.fraction(self.stage)) / len(self.inputs)
+
+    def status(self):
+        """What the work is doing, for a status bar: "'Chair' (2 of 3): filling missed parts"."""
+        name = self.inputs[min(self.index, len(self.inputs) - 1)][0]
+        which = f" ({self.index + 1} of {len(self.inputs)})" if len(self.inputs) > 1 else ""
+        doing = "cancelling" if self.cancelling else progress.LABELS.get(self.stage, "starting")
+        return f"'{name}'{which}: {doing}"
+
+    def _listen(self, stage):
+        if self._stop.is_set():
+            raise progress.Cancelled
+        if stage is not None:
+            self.stage = stage
+
+    def _started(self, i):
+        self.index, self.stage = i, None
+
+    def _run(self):
+        t = time.perf_counter()
+        try:
+            with progress.reporting(self._listen):
+                results = abstract_all(self.inputs, self.settings, self.model, self._started)
+        except progress.Cancelled:
+            self.cancelled = True
+        except JobError as e:
+            self.error = str(e)
+        except Exception as e:  # a bug: reported as one line like the rest, never lost in a thread
+            self.error = f"Primitive Anything failed ({type(e).__name__}: {e})"
+        else:
+            self.results = results
+        finally:
+            self.seconds = time.perf_counter() - t
