@@ -121,6 +121,25 @@ def test_rerun_replaces_the_previous_result(tiny):
     assert len([c for c in bpy.data.collections if c.get(SOURCE_PROP) == "Suzanne"]) == 2
 
 
+def test_a_rerun_with_only_output_options_changed_reuses_the_answer(tiny):
+    # what Adjust Last Operation does when Hide Source or Colour per Primitive is ticked
+    cache = importlib.import_module(f"{MODULE}.blender.operators").results_cache()
+    cache.clear()
+    chair = make_chair()
+    run_abstract([chair], **FAST)
+    hits = cache.hits
+    run_abstract([chair], seed=2, **FAST)  # another setting: worked out anew
+    assert cache.hits == hits
+    run_abstract([chair], seed=2, hide_source=True, color_per_primitive=True, **FAST)
+    assert cache.hits == hits + 1 and chair.hide_get()
+    prims = check_matches(chair, expected(chair, tiny, seed=2, **FAST))
+    assert len({tuple(round(c, 4) for c in o.color) for o in prims}) == len(prims)
+    chair.location.x += 1.0  # moved: other world geometry, another question
+    run_abstract([chair], seed=2, **FAST)
+    assert cache.hits == hits + 1
+    check_matches(chair, expected(chair, tiny, seed=2, **FAST))
+
+
 def test_rerun_keeps_what_the_artist_added(tiny):
     bpy.ops.mesh.primitive_monkey_add()
     suzanne = bpy.context.active_object

@@ -1,6 +1,7 @@
 """The worker-thread job behind the operator's click, and the progress it reports."""
 import re
 import threading
+from dataclasses import replace
 import time
 from pathlib import Path
 
@@ -9,7 +10,7 @@ import pytest
 
 from primitive_anything_addon.core import progress
 from primitive_anything_addon.core.engine import load_model
-from primitive_anything_addon.core.job import Job, JobError, abstract_all
+from primitive_anything_addon.core.job import Job, JobError, ResultCache, abstract_all
 from primitive_anything_addon.core.pipeline import Settings, abstract_mesh
 
 CORE = Path(__file__).resolve().parents[1] / "primitive_anything_addon" / "core"
@@ -150,3 +151,33 @@ def test_status_and_fraction_follow_the_inputs(model):
     assert job.status() == "'B' (2 of 2): filling missed parts"
     with pytest.raises(ValueError):
         Job([], FAST, model)
+
+
+def test_the_cache_answers_the_same_question_without_working(model):
+    v, f = table_mesh()
+    cache = ResultCache(size=2)
+    first = abstract_all([("Table", v, f)], FAST, model, cache=cache)[0]
+    seen = []
+    with progress.reporting(seen.append):
+        again = abstract_all([("Renamed", v, f)], FAST, model, cache=cache)[0]
+    assert again is first and cache.hits == 1 and seen == []  # no work at all
+    # other geometry, another setting or another model is another question
+    moved = abstract_all([("Table", v + [1e-3, 0, 0], f)], FAST, model, cache=cache)[0]
+    reseeded = abstract_all([("Table", v, f)], replace(FAST, seed=1), model, cache=cache)[0]
+    assert moved is not first and reseeded is not first and cache.hits == 1
+    assert cache.get(cache.key(v, f, replace(FAST, seed=1)), object()) is None
+    # two answers kept: the first was pushed out, and working it out again gives the same
+    third = abstract_all([("Table", v, f)], FAST, model, cache=cache)[0]
+    assert third is not first and cache.hits == 1
+    same(third.assembly, first.assembly)
+
+
+def test_a_job_takes_and_keeps_answers_in_the_cache(model):
+    v, f = table_mesh()
+    cache = ResultCache()
+    first = Job([("Table", v, f)], FAST, model, cache=cache).start()
+    assert first.wait(60) and cache.hits == 0
+    second = Job([("Table", v, f)], FAST, model, cache=cache).start()
+    assert second.wait(60) and cache.hits == 1 and second.results[0] is first.results[0]
+    failed = Job([("Plane", *flat_mesh())], FAST, model, cache=cache).start()
+    assert failed.wait(60) and failed.error and len(cache._items) == 1  # only answers are kept

@@ -47,7 +47,7 @@ def begin(op, context):
     """Start the abstract operator ``op``'s work in the background and hand it Blender's events.
     -> {"RUNNING_MODAL"}, or {"CANCELLED"} after reporting why there is nothing to do."""
     from ..core.job import Job
-    from .operators import UserError, load, read_inputs
+    from .operators import UserError, load, read_inputs, results_cache
 
     started = op._prepare(context)
     if started is None:
@@ -55,7 +55,7 @@ def begin(op, context):
     settings, sources, skipped = started
     t = time.perf_counter()
     try:
-        job = Job(read_inputs(context, sources, settings.seed), settings, load(context))
+        job = Job(read_inputs(context, sources, settings.seed), settings, load(context), cache=results_cache())
     except UserError as e:
         op.report({"ERROR"}, str(e))
         return {"CANCELLED"}

@@ -15,6 +15,20 @@ from . import background, objects, props
 from .mesh_input import GeometryError, has_geometry_type
 
 
+RESULTS = None  # core.job.ResultCache, made on first use (registering stays free of NumPy work)
+
+
+def results_cache():
+    """The answers of the last runs: Adjust Last Operation's re-run with only an output option
+    changed, or a run repeated after an undo, reuses them (core/job.py)."""
+    global RESULTS
+    if RESULTS is None:
+        from ..core.job import ResultCache
+
+        RESULTS = ResultCache()
+    return RESULTS
+
+
 class UserError(Exception):
     """Reported to the user as is (one line), after which the operator cancels."""
 
@@ -82,7 +96,7 @@ def compute(context, sources, settings):
 
     try:
         with progress.reporting(listen):
-            return abstract_all(inputs, settings, model, on_start=started)
+            return abstract_all(inputs, settings, model, on_start=started, cache=results_cache())
     except JobError as e:
         raise UserError(str(e)) from None
     finally:
