@@ -270,7 +270,7 @@ def main(argv=None):
                 outcomes = pool.map(run_one, files, [args] * len(files), [many] * len(files))
                 failed = _report(outcomes)
         else:
-            failed = _report(run_one(f, args, many) for f in files)
+            failed = _report(_with_progress(run_one, f, args, many) for f in files)
     except BrokenProcessPool:  # a worker was killed (usually for memory); the rest cannot finish
         print("error: a worker process died (out of memory?); run again with fewer -j jobs", file=sys.stderr)
         return 1
@@ -291,6 +291,29 @@ def _single_threaded_workers():
                 os.environ.pop(k, None)
             else:
                 os.environ[k] = v
+
+
+def _with_progress(run, path, args, many):
+    """run(path, args, many), showing its stage on a terminal's stderr as it goes (a run takes
+    seconds, tens of them for a detailed mesh): one line, rewritten, and erased at the end."""
+    if not sys.stderr.isatty():
+        return run(path, args, many)
+    from .core import progress
+
+    width = [0]
+
+    def show(stage):
+        if stage is not None:
+            line = f"{path}: {progress.LABELS[stage]} ({round(100 * progress.fraction(stage))}%)"
+            print(f"\r{line:<{width[0]}}", end="", file=sys.stderr, flush=True)
+            width[0] = max(width[0], len(line))
+
+    try:
+        with progress.reporting(show):
+            return run(path, args, many)
+    finally:
+        if width[0]:
+            print(f"\r{'':<{width[0]}}\r", end="", file=sys.stderr, flush=True)
 
 
 def _report(outcomes):

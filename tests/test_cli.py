@@ -247,3 +247,16 @@ def test_command_line_defaults_are_the_pipeline_defaults():
 
     args = cli.build_parser().parse_args(["abstract", "x.obj"])
     assert cli._settings(args) == Settings()
+
+
+def test_a_terminal_sees_the_stage_and_then_only_the_result(meshes, tiny_weights, tmp_path, monkeypatch, capsys):
+    monkeypatch.setenv("PRIMITIVE_ANYTHING_WEIGHTS", str(tiny_weights))
+    args = [str(meshes / "box.ply"), "-o", str(tmp_path / "box.json"), "--points", "1024"]
+    assert cli.main(["abstract", *args]) == 0
+    assert capsys.readouterr().err == ""  # a pipe or a file gets no progress lines
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True)
+    assert cli.main(["abstract", *args]) == 0
+    captured = capsys.readouterr()
+    assert "box.ply: fitting the primitives (4%)" in captured.err and "filling missed parts" in captured.err
+    assert captured.err.endswith("\r") and "\n" not in captured.err  # one line, erased at the end
+    assert captured.out.startswith(f"{meshes / 'box.ply'}: ") and "\r" not in captured.out
