@@ -79,7 +79,8 @@ def test_a_click_returns_at_once_and_the_result_arrives_later(clicking):
     assert click([chair])[0] == {"RUNNING_MODAL"}
     run = background.running()
     assert run is not None and bpy.context.workspace is not None
-    assert "Esc to cancel" in run.status() and run.progress_text().endswith(run.job.status())
+    assert run.status().startswith("Abstracting 'Chair': ") and run.status().endswith("(Esc to cancel)")
+    assert run.progress_text().endswith(run.job.doing())
     assert not bpy.ops.object.primitive_anything_abstract.poll()  # one at a time
     out, reports = drive(run)
     assert out == {"FINISHED"}
@@ -161,7 +162,7 @@ def test_the_panel_shows_the_progress_while_it_runs(clicking):
     log = draw(ui.VIEW3D_PT_primitive_anything.draw, bpy.context, ui.VIEW3D_PT_primitive_anything)
     check(log)  # UILayout.progress and its keywords exist in this Blender
     assert ("progress", None, run.progress_text(), None) in log
-    assert ("label", None, "Esc to cancel", "CANCEL") in log
+    assert ("label", None, "'Chair': Esc to cancel", "CANCEL") in log
     assert drive(run)[0] == {"FINISHED"}
     log = draw(ui.VIEW3D_PT_primitive_anything.draw, bpy.context, ui.VIEW3D_PT_primitive_anything)
     assert not [c for c in log if c[0] == "progress"]

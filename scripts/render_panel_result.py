@@ -182,7 +182,7 @@ def draw_panel(path):
     d.text((12, 7), "v  Primitive Anything", font=bold, fill=(230, 230, 230))
     d.rounded_rectangle([12, 38, width - 12, 62], radius=4, fill=(84, 84, 84))
     d.text((width // 2 - 70, 42), "Abstract to Primitives", font=font, fill=(240, 240, 240))
-    d.text((14, 70), "1 object selected", font=font, fill=(170, 170, 170))
+    d.text((14, 70), "1 object to abstract", font=font, fill=(170, 170, 170))
     y = 96
     for title, names in sections:
         d.rectangle([6, y, width - 6, y + row_h - 2], fill=(58, 58, 58))
@@ -216,6 +216,46 @@ def draw_panel(path):
     return True
 
 
+def draw_running(path):
+    """A drawing of the panel's top and the status bar while a click's work runs (background.py),
+    its texts made by the add-on's own code for a job in the stage after completion."""
+    try:
+        from PIL import Image, ImageDraw, ImageFont
+    except ImportError:
+        return False
+    from primitive_anything_addon.blender.background import Run
+    from primitive_anything_addon.core.job import Job
+    from primitive_anything_addon.core.pipeline import Settings
+
+    job = Job([("Chair", np.zeros((3, 3)), np.zeros((1, 3), int))], Settings(), model=None)
+    job._listen("scratch")
+    run = Run(job, ["Chair"], finish=None)
+    font_path = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf"
+    font = ImageFont.truetype(font_path, 13) if os.path.exists(font_path) else ImageFont.load_default()
+    bold_path = font_path.replace("DejaVuSans.ttf", "DejaVuSans-Bold.ttf")
+    bold = ImageFont.truetype(bold_path, 13) if os.path.exists(bold_path) else font
+    width, status_w = 340, 620
+    img = Image.new("RGB", (status_w, 190), (30, 30, 30))
+    d = ImageDraw.Draw(img)
+    d.rectangle([0, 0, width, 128], fill=(48, 48, 48))
+    d.rectangle([0, 0, width, 28], fill=(40, 40, 40))
+    d.text((12, 7), "v  Primitive Anything", font=bold, fill=(230, 230, 230))
+    d.rounded_rectangle([12, 38, width - 12, 62], radius=4, fill=(66, 66, 66))  # greyed: one run at a time
+    d.text((width // 2 - 70, 42), "Abstract to Primitives", font=font, fill=(140, 140, 140))
+    bar = [12, 70, width - 12, 92]
+    d.rounded_rectangle(bar, radius=4, fill=(84, 84, 84))
+    d.rounded_rectangle([bar[0], bar[1], bar[0] + (bar[2] - bar[0]) * job.fraction, bar[3]], radius=4, fill=(71, 114, 179))
+    d.text((bar[0] + 8, bar[1] + 4), run.progress_text(), font=font, fill=(240, 240, 240))
+    d.text((34, 102), f"{job.subject()}: Esc to cancel", font=font, fill=(200, 200, 200))
+    d.line([16, 104, 26, 114], fill=(200, 200, 200), width=2)
+    d.line([16, 114, 26, 104], fill=(200, 200, 200), width=2)
+    d.text((12, 140), "status bar:", font=font, fill=(150, 150, 150))
+    d.rectangle([0, 160, status_w, 190], fill=(40, 40, 40))
+    d.text((12, 168), run.status(), font=font, fill=(230, 230, 230))
+    img.save(path)
+    return True
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path, default=REPO / "docs" / "images")
@@ -240,6 +280,8 @@ def main(argv=None):
     bpy.ops.wm.read_homefile(use_empty=True)
     if draw_panel(args.out / "panel.png"):
         print(f"wrote {args.out / 'panel.png'}")
+    if draw_running(args.out / "panel_running.png"):
+        print(f"wrote {args.out / 'panel_running.png'}")
     return 0
 
 

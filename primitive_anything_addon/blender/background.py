@@ -152,8 +152,8 @@ class Run:
         self.show(context, clear=True)
 
     def progress_text(self):
-        """"34%  'Chair': filling missed parts" (the sidebar's progress bar)."""
-        return f"{round(100 * self.job.fraction)}%  {self.job.status()}"
+        """"34%  filling missed parts" (the sidebar's progress bar; its label names the object)."""
+        return f"{round(100 * self.job.fraction)}%  {self.job.doing()}"
 
     def status(self):
         """The status bar's line while the work runs."""

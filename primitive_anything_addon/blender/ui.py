@@ -71,7 +71,7 @@ class VIEW3D_PT_primitive_anything(_SidebarPanel, bpy.types.Panel):
         run = background.running()
         if run is not None:  # the work goes on in the background; the status bar says Esc cancels
             layout.progress(factor=run.job.fraction, type="BAR", text=run.progress_text())
-            layout.label(text="Esc to cancel", icon="CANCEL")
+            layout.label(text=f"{run.job.subject()}: Esc to cancel", icon="CANCEL")
             return
         n = len(pick_sources(context)[0])  # what the operator will take: selected primitives are not
         layout.label(text=f"{n} object{'s' if n != 1 else ''} to abstract", icon="RESTRICT_SELECT_OFF")

@@ -148,12 +148,19 @@ class Job:
             return 1.0
         return (self.index + progress.fraction(self.stage)) / len(self.inputs)
 
-    def status(self):
-        """What the work is doing, for a status bar: "'Chair' (2 of 3): filling missed parts"."""
+    def subject(self):
+        """Which input is being worked on: "'Chair'", or "'Chair' (2 of 3)"."""
         name = self.inputs[min(self.index, len(self.inputs) - 1)][0]
         which = f" ({self.index + 1} of {len(self.inputs)})" if len(self.inputs) > 1 else ""
-        doing = "cancelling" if self.cancelling else progress.LABELS.get(self.stage, "starting")
-        return f"'{name}'{which}: {doing}"
+        return f"'{name}'{which}"
+
+    def doing(self):
+        """What the work is doing: "filling missed parts", "cancelling"."""
+        return "cancelling" if self.cancelling else progress.LABELS.get(self.stage, "starting")
+
+    def status(self):
+        """Both, for a status bar: "'Chair' (2 of 3): filling missed parts"."""
+        return f"{self.subject()}: {self.doing()}"
 
     def _listen(self, stage):
         if self._stop.is_set():

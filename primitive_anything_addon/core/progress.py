@@ -34,16 +34,16 @@ STAGES = {
     "finish": 0.792,
     "whole": 0.967,
 }
-LABELS = {
+LABELS = {  # short: the sidebar's progress bar is narrow
     "sampling": "sampling the surface",
     "model": "running the model",
     "refine": "fitting the primitives",
     "complete": "filling missed parts",
-    "scratch": "trying an answer from the surface alone",
-    "boards": "trying one box per panel",
-    "choose": "choosing between the answers",
+    "scratch": "building from the surface",
+    "boards": "building from the panels",
+    "choose": "choosing the best answer",
     "finish": "splitting and solidifying",
-    "whole": "weighing the model's own parts",
+    "whole": "weighing the model's parts",
 }
 
 _LISTENER = contextvars.ContextVar("primitive_anything_progress", default=None)
