@@ -4,8 +4,9 @@ An abstraction takes seconds (tens for a detailed mesh on a slow machine), and a
 that runs it in Blender's main thread freezes the whole window meanwhile.  So the operator
 reads each object's geometry on the main thread (bpy is not thread-safe), hands the arrays
 to a Job, and polls it from a timer while Blender keeps drawing; Esc calls ``cancel``, and
-the pipeline stops at its next score evaluation (progress.Cancelled).  Nothing here touches
-bpy, and ``abstract_all`` is the same work for callers that wait (execute(), scripts).
+the pipeline stops at its next progress.check (progress.Cancelled), within half a second.
+Nothing here touches bpy, and ``abstract_all`` is the same work for callers that wait
+(execute(), scripts).
 
     job = Job([("Chair", vertices, faces)], Settings(), model).start()
     while not job.done: ...           # job.fraction, job.status() for the user
@@ -125,7 +126,7 @@ class Job:
         return self
 
     def cancel(self):
-        """Ask the work to stop; it does within one score evaluation (``done`` turns true)."""
+        """Ask the work to stop; it does at its next progress.check (``done`` turns true)."""
         self._stop.set()
 
     @property

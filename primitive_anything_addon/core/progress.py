@@ -4,7 +4,8 @@ The Blender operator runs the pipeline in a worker thread so that Blender stays 
 (job.py); it shows the stage the work is in and stops it when the user presses Esc.  Passing
 a callback through every refinement call would touch every signature, so the pipeline
 reports to whatever ``reporting`` installed in the current context instead (a contextvar:
-each thread sees only its own listener), and costs nothing measurable when nobody listens.
+each thread sees only its own listener).  Nobody listening, a check is one contextvar lookup,
+about 150 of them a second of work.
 
     with progress.reporting(listener):    # listener(stage or None); may raise Cancelled
         abstract_mesh(vertices, faces)
