@@ -204,7 +204,8 @@ def write_report(out, rows, source, settings, keys, device, pictured):
 # ----------------------------------------------------------------------------- main
 def settings_of(args):
     return pipeline.Settings(n_points=args.points, seed=args.seed, detail=args.detail, quality=args.quality,
-                             attempts=args.attempts, max_primitives=args.max_primitives)
+                             attempts=args.attempts, max_primitives=args.max_primitives,
+                             complete=not getattr(args, "no_complete", False))
 
 
 def evaluate(item, args, draw=True):
@@ -275,6 +276,8 @@ def main(argv=None):
     ap.add_argument("--attempts", type=int, default=pipeline.Settings.attempts, help="whole answers decoded, the best-fitting kept")
     ap.add_argument("--max-primitives", type=int, default=pipeline.Settings.max_primitives,
                     help="upper bound on the decoded and refined answers (the add-on's Max Primitives)")
+    ap.add_argument("--no-complete", action="store_true",
+                    help="Fill Missed Parts off: refinement, symmetry and snapping only (a quick draft)")
     ap.add_argument("--decoder", choices=("model", "truth"), default="model",
                     help="truth: start post-processing from the true primitives (a perfect decoder; synthetic only)")
     ap.add_argument("--images", type=int, help="pictures of the first N inputs only (default: all)")
