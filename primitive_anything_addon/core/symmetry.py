@@ -342,12 +342,17 @@ def mirror_partners(assembly: Assembly, plane: Mirror, atol=1e-6):
     if n == 0:
         return partner
     F, M = plane.matrix(), assembly.matrices()
+    images = {}  # kind -> (its primitives, each one's matrix times each symmetry of its shape)
     for i in range(n):
-        G = FULL_GROUPS[int(assembly.kinds[i])]
-        G4 = np.zeros((len(G), 4, 4))
-        G4[:, :3, :3], G4[:, 3, 3] = G, 1.0
-        same = np.flatnonzero(assembly.kinds == assembly.kinds[i])
-        err = np.abs(np.einsum("nij,gjk->ngik", M[same], G4) - F @ M[i]).max((-1, -2)).min(1)
+        kind = int(assembly.kinds[i])
+        if kind not in images:  # the same for every i of the kind: one product, not one per i
+            G = FULL_GROUPS[kind]
+            G4 = np.zeros((len(G), 4, 4))
+            G4[:, :3, :3], G4[:, 3, 3] = G, 1.0
+            same = np.flatnonzero(assembly.kinds == kind)
+            images[kind] = same, np.einsum("nij,gjk->ngik", M[same], G4)
+        same, MG = images[kind]
+        err = np.abs(MG - F @ M[i]).max((-1, -2)).min(1)
         if err.min() <= atol:
             partner[i] = same[int(err.argmin())]
     return partner
