@@ -20,7 +20,6 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import threading
-import time
 from collections import OrderedDict
 
 import numpy as np
@@ -117,7 +116,6 @@ class Job:
         self.inputs, self.settings, self.model, self.cache = list(inputs), settings, model, cache
         self.results, self.error, self.cancelled = None, None, False
         self.index, self.stage = 0, None
-        self.seconds = None  # the work's own time, once done
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name="primitive_anything", daemon=True)
 
@@ -173,7 +171,6 @@ class Job:
         self.index, self.stage = i, None
 
     def _run(self):
-        t = time.perf_counter()
         try:
             with progress.reporting(self._listen):
                 results = abstract_all(self.inputs, self.settings, self.model, self._started, self.cache)
@@ -185,5 +182,3 @@ class Job:
             self.error = f"Primitive Anything failed ({type(e).__name__}: {e})"
         else:
             self.results = results
-        finally:
-            self.seconds = time.perf_counter() - t
