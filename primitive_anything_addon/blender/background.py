@@ -72,9 +72,7 @@ def stop_all():
     """Stop the work in progress, if any (the add-on is being disabled): no thread outlives it."""
     run = running()
     if run is not None:
-        run.job.cancel()
-        run.job.wait(5.0)
-        run.stop(bpy.context)
+        run.abandon(bpy.context)
 
 
 def attach(context, op):
@@ -132,7 +130,9 @@ class Run:
         try:
             message = self.finish(context, sources, job.results)
         except Exception as e:  # a bug: still a report, and write_results left the file as it was
-            report({"ERROR"}, f"Primitive Anything failed ({type(e).__name__}: {e})")
+            from ..core.job import bug_report
+
+            report({"ERROR"}, bug_report(e))
             return {"CANCELLED"}
         report({"INFO"}, message)
         return {"FINISHED"}

@@ -195,7 +195,9 @@ class OBJECT_OT_primitive_anything_abstract(bpy.types.Operator):
             self.report({"ERROR"}, str(e))
             return {"CANCELLED"}
         except Exception as e:  # a bug: still a report, never a traceback, and the file unchanged
-            self.report({"ERROR"}, f"Primitive Anything failed ({type(e).__name__}: {e})")
+            from ..core.job import bug_report
+
+            self.report({"ERROR"}, bug_report(e))
             return {"CANCELLED"}
         self.report({"INFO"}, message)
         return {"FINISHED"}

@@ -32,6 +32,11 @@ class JobError(Exception):
     """One line for the user: which input failed and why."""
 
 
+def bug_report(exc):
+    """The one line a user gets for an unexpected failure (a bug), wherever it is caught."""
+    return f"Primitive Anything failed ({type(exc).__name__}: {exc})"
+
+
 class ResultCache:
     """The last ``size`` answers, by the input's geometry, the settings and the model.
 
@@ -149,7 +154,7 @@ class Job:
 
     def subject(self):
         """Which input is being worked on: "'Chair'", or "'Chair' (2 of 3)"."""
-        name = self.inputs[min(self.index, len(self.inputs) - 1)][0]
+        name = self.inputs[self.index][0]
         which = f" ({self.index + 1} of {len(self.inputs)})" if len(self.inputs) > 1 else ""
         return f"'{name}'{which}"
 
@@ -179,6 +184,6 @@ class Job:
         except JobError as e:
             self.error = str(e)
         except Exception as e:  # a bug: reported as one line like the rest, never lost in a thread
-            self.error = f"Primitive Anything failed ({type(e).__name__}: {e})"
+            self.error = bug_report(e)
         else:
             self.results = results

@@ -79,4 +79,4 @@ def check():
 
 def fraction(name):
     """Share of a whole run done when stage ``name`` starts (0 for None)."""
-    return STAGES.get(name, 0.0) if name else 0.0
+    return STAGES.get(name, 0.0)
