@@ -6,6 +6,7 @@
     .venv/bin/python bench/bench_pipeline.py --count 200 --images 24 --out reports/benchmark_synthetic
     .venv/bin/python bench/bench_pipeline.py --count 160 --first-seed 10700000 --quality best --no-images
     .venv/bin/python bench/bench_pipeline.py --count 160 --first-seed 10700000 --decoder truth --no-images
+    .venv/bin/python bench/bench_pipeline.py --meshes ../shared/meshes --inside-out --no-images
 
 Methods, each scored in the model frame with metrics.score (DESIGN_NOTES section 2):
 
@@ -224,7 +225,9 @@ def evaluate(item, args, draw=True):
     if truth is not None:
         tp, _, tl = sample_union_surface(truth.transformed(M), metrics.N_SAMPLES, args.seed)
     details = {}
-    res, results = run_methods(v, f, settings, model, ref, details,
+    # --inside-out: the pipeline reads every face wound the other way (an object mirrored by
+    # its transform, an export with flipped normals); the reference stays the input's own.
+    res, results = run_methods(v, f[:, ::-1] if args.inside_out else f, settings, model, ref, details,
                                decoded=truth.transformed(M) if args.decoder == "truth" else None)
     by_method = {}
     for m, (a, sec) in results.items():
@@ -278,6 +281,8 @@ def main(argv=None):
                     help="upper bound on the decoded and refined answers (the add-on's Max Primitives)")
     ap.add_argument("--no-complete", action="store_true",
                     help="Fill Missed Parts off: refinement, symmetry and snapping only (a quick draft)")
+    ap.add_argument("--inside-out", action="store_true",
+                    help="abstract each input with every face wound the other way (normals inward), scored against the input as it is")
     ap.add_argument("--decoder", choices=("model", "truth"), default="model",
                     help="truth: start post-processing from the true primitives (a perfect decoder; synthetic only)")
     ap.add_argument("--images", type=int, help="pictures of the first N inputs only (default: all)")
@@ -293,6 +298,8 @@ def main(argv=None):
         f"{args.count} synthetic objects (training.corpus.make_sample, seeds {args.first_seed}..)"
     if args.decoder == "truth":
         source += "; decoder: the true primitives (a perfect decoder), so 'model' is the truth itself"
+    if args.inside_out:
+        source += "; read inside out (every face wound the other way), scored against the inputs as they are"
     keys = SHAPE_KEYS if args.meshes else SHAPE_KEYS + SEG_KEYS
     if args.jobs > 1:
         os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # one core per process, fair timings

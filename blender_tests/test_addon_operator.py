@@ -87,6 +87,20 @@ def test_chair_with_modifier_matches_the_core(tiny):
     np.testing.assert_allclose(np.array(prims[0].matrix_parent_inverse), inverse, rtol=1e-5, atol=1e-5)
 
 
+def test_a_mirrored_object_is_read_wound_outward(tiny):
+    # S X -1: Blender leaves the faces as they are, so in world space they face inward.
+    bpy.ops.mesh.primitive_monkey_add(location=(0.5, 0.0, 0.2), rotation=(0.2, 0.0, 0.4))
+    suzanne = bpy.context.active_object
+    suzanne.scale.x = -1.0  # the object's scale (the add operator's own would go into the mesh)
+    bpy.context.view_layer.update()
+    before = snapshot(suzanne)
+    run_abstract([suzanne], seed=3, **FAST)
+    v, f = world_triangles(suzanne)
+    wound_back = core("pipeline").abstract_mesh(v, f[:, ::-1], core_settings(seed=3, **FAST), model=tiny).assembly
+    check_matches(suzanne, wound_back)
+    assert_unchanged(before, suzanne)
+
+
 def test_primitive_meshes_are_blenders_canonical_shapes(tiny):
     bpy.ops.mesh.primitive_monkey_add()
     run_abstract([bpy.context.active_object], **FAST)

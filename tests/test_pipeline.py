@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from primitive_anything_addon.core.engine import load_model
-from primitive_anything_addon.core.pipeline import InputError, Settings, abstract_mesh, check_mesh
+from primitive_anything_addon.core.pipeline import InputError, Settings, abstract_mesh, check_mesh, input_samples
 
 FAST = dict(refine=False, symmetry=False, snap=False)
 
@@ -28,6 +28,14 @@ def test_result_is_in_input_coordinates(model):
     np.testing.assert_allclose(back.matrices(), r.assembly.matrices(), atol=1e-9)
     assert np.all(np.abs(r.assembly.translation - [105, 210, 315]) < 40)
     assert 1 <= len(r.assembly) <= 16
+
+
+@pytest.mark.parametrize("outer_only", [True, False])
+def test_a_mesh_inside_out_is_sampled_with_outward_normals(outer_only):
+    v, f = box_mesh((0, 0, 0), (1, 2, 3))
+    for faces in (f, f[:, ::-1]):  # as made, and every face wound the other way
+        points, normals, _ = input_samples(v, faces, Settings(n_points=1024, outer_only=outer_only))
+        assert ((points - points.mean(0)) * normals).sum(1).min() > 0
 
 
 def test_same_seed_same_answer(model):

@@ -8,7 +8,7 @@ from primitive_anything_addon.core.primitives import Assembly
 from primitive_anything_addon.core.refine import subsample
 from primitive_anything_addon.core.sampling import sample_union_surface
 from primitive_anything_addon.core.fit import nearest
-from primitive_anything_addon.core.volume import Solid, winding
+from primitive_anything_addon.core.volume import Solid, orient_outward, winding
 from tests.shapes import cloud, comb, lamp
 
 BOX = Assembly([0], [[0, 0, 0]], [[0, 0, 0]], [[0.6, 0.4, 0.3]])
@@ -50,6 +50,19 @@ def test_normals_wound_the_other_way_give_the_same_inside():
     points, normals = cloud(lamp())
     assert np.array_equal(Solid(points, normals).inside, Solid(points, -normals).inside)
     assert Solid(points, normals).iou(lamp()) > 0.9
+
+
+@pytest.mark.parametrize("shape", [lamp, comb, lambda: BOX])
+def test_normals_inside_out_are_turned_round_and_outward_ones_kept(shape):
+    points, normals = cloud(shape())
+    np.testing.assert_array_equal(orient_outward(points, normals), normals)
+    np.testing.assert_array_equal(orient_outward(points, -normals), normals)
+
+
+def test_a_soup_wound_both_ways_is_left_as_it_is():
+    points, normals = cloud(BOX)
+    mixed = normals * np.where(np.arange(len(normals)) % 2, 1.0, -1.0)[:, None]
+    np.testing.assert_array_equal(orient_outward(points, mixed), mixed)
 
 
 def test_the_winding_sum_is_one_turn_inside_a_closed_surface_and_none_outside():

@@ -16,6 +16,8 @@ import bpy
 
 # What still reaches Blender while the work runs: looking around, the window's own events, and
 # every timer (smooth view, autosave, report banners; "TIMER" ticks are also this module's poll).
+# Emulate 3 Button Mouse and Emulate Numpad need nothing more: Blender rewrites Alt+click as
+# MIDDLEMOUSE and the number row as NUMPAD_* when it makes the event (wm_eventemulation).
 NAVIGATION = frozenset({
     "MOUSEMOVE", "INBETWEEN_MOUSEMOVE", "MIDDLEMOUSE", "WHEELUPMOUSE", "WHEELDOWNMOUSE",
     "WHEELINMOUSE", "WHEELOUTMOUSE", "TRACKPADPAN", "TRACKPADZOOM", "MOUSEROTATE",

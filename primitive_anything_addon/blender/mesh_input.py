@@ -35,7 +35,8 @@ def _read_mesh(mesh):
 
 
 def world_geometry(obj, depsgraph, seed=0, max_triangles=MAX_TRIANGLES):
-    """World-space (v, 3) float64 vertices and (f, 3) int64 faces of obj as displayed.
+    """World-space (v, 3) float64 vertices and (f, 3) int64 faces of obj as displayed,
+    wound outward as the object's own faces are (also when its transform mirrors it).
 
     Raises GeometryError for objects without faces and for non-finite or huge coordinates.
     """
@@ -66,4 +67,7 @@ def world_geometry(obj, depsgraph, seed=0, max_triangles=MAX_TRIANGLES):
     world = local @ M[:3, :3].T + M[:3, 3]
     if not np.isfinite(world).all() or np.abs(world).max() > MAX_COORDINATE:
         raise GeometryError(f"coordinates reach beyond {MAX_COORDINATE:.0e}; scale the object down")
-    return world, faces.reshape(-1, 3).astype(np.int64)
+    faces = faces.reshape(-1, 3).astype(np.int64)
+    # A mirroring transform (a scale of -1, as S X -1 gives) turns the faces inside out in
+    # world space; Blender draws and renders them the same, so wind them back.
+    return world, (faces[:, ::-1] if np.linalg.det(M[:3, :3]) < 0 else faces)

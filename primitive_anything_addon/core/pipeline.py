@@ -17,6 +17,7 @@ from .primitives import Assembly
 from .sampling import farthest_point_order, rng_of, sample_mesh_surface
 from .tokenizer import decode
 from .visibility import DENSE_SAMPLES, outer_surface_mask
+from .volume import orient_outward
 
 MAX_COORDINATE = 1e18  # beyond this, float64 areas lose all precision
 FLAT_RATIO = 1e-6  # thickness / size below which a mesh counts as flat
@@ -211,7 +212,8 @@ def abstract_mesh(vertices, faces, settings: Settings | None = None, model=None)
 
 
 def input_samples(vertices, faces, settings: Settings):
-    """The mesh's surface samples in the model frame, as abstract_mesh reads them.
+    """The mesh's surface samples in the model frame, as abstract_mesh reads them: on the
+    outer surface (Settings.outer_only), with normals that point out (volume.orient_outward).
 
     -> points (n, 3), normals (n, 3), M (4x4, input coordinates -> model frame)
     """
@@ -224,7 +226,7 @@ def input_samples(vertices, faces, settings: Settings):
     if settings.outer_only:  # samples are i.i.d., so the first kept ones are a fair subset
         keep = outer_surface_mask(points)
         points, normals = points[keep][: settings.n_points], normals[keep][: settings.n_points]
-    return points, normals, M
+    return points, orient_outward(points, normals, settings.seed), M
 
 
 def abstract_points(points, normals, settings: Settings | None = None, model=None) -> Result:

@@ -33,6 +33,7 @@ PROBES = 4096  # uniform points in the padded bounding box (IoU std ~0.01)
 PAD = 0.05  # of the box's size on each side: parts that reach past the input count as excess
 SOFTEN = 0.5  # the kernel's softening length, in mean sample spacings
 CHECKS = 1024  # samples at which the sum is read to scale it (1/2 on the surface)
+INWARD_SHARE = 0.75  # of the checked samples: above it, orient_outward turns the normals round
 BLOCK = 1024  # queries per block: BLOCK x samples float32 temporaries (16 MB at 4,096)
 
 
@@ -53,11 +54,8 @@ class Solid:
         self.inside = np.zeros(probes, dtype=bool)
         if len(p) < 2:
             return
-        checks = rng.choice(len(p), min(CHECKS, len(p) - 1), replace=False)
-        rest = np.setdiff1d(np.arange(len(p)), checks)
-        spacing = float(nearest(p[checks], p[rest], exact=False)[1].mean())
-        soften = SOFTEN * max(spacing, 1e-9)
-        on_surface = float(np.median(winding(p[checks], p, n, soften)))
+        at_samples, soften = surface_winding(p, n, rng)
+        on_surface = float(np.median(at_samples))
         if abs(on_surface) < 1e-9:  # no orientation to read (normals that cancel out)
             return
         self.inside = winding(self.probes, p, n, soften) * (0.5 / on_surface) > 0.5
@@ -67,6 +65,38 @@ class Solid:
         if len(assembly) == 0:
             return 0.0 if self.inside.any() else 1.0
         return mask_iou(assembly.contains(self.probes).any(1), self.inside)
+
+
+def surface_winding(points, normals, rng):
+    """The winding sum at up to CHECKS of the samples themselves, and the softening used.
+
+    Its sign there is the normals' orientation: positive for outward normals, negative for
+    inward ones, either for a soup whose faces are wound both ways.  -> (k,), soften
+    """
+    p = np.asarray(points, dtype=np.float64)
+    checks = rng.choice(len(p), min(CHECKS, len(p) - 1), replace=False)
+    rest = np.setdiff1d(np.arange(len(p)), checks)
+    spacing = float(nearest(p[checks], p[rest], exact=False)[1].mean())
+    soften = SOFTEN * max(spacing, 1e-9)
+    return winding(p[checks], p, normals, soften), soften
+
+
+def orient_outward(points, normals, seed=0):
+    """The normals, all turned round when they clearly point inward.
+
+    The model was trained on outward normals, and a mesh seen through a mirroring transform
+    (an object scaled by -1, which Blender does not rewind) or exported inside out has them
+    all inward: the spotted cow gave CD 0.055 and IoU 0.44 that way against 0.048 and 0.53.
+    Clearly: the winding sum is negative at more than INWARD_SHARE of the checked samples.
+    On the 160 tuning and the 200 test objects that share is at most 0.12, on the 14 real
+    meshes at most 0.07 as they are and at least 0.93 inside out; the two ShapeNet soups,
+    each face there twice with opposite windings, sit near 0.5 and are left as they are.
+    """
+    n = np.asarray(normals, dtype=np.float64)
+    if len(n) < 2:
+        return n
+    at_samples, _ = surface_winding(points, n, np.random.default_rng([seed, 0x0E1E]))
+    return -n if np.mean(at_samples < 0) > INWARD_SHARE else n
 
 
 def mask_iou(a, b) -> float:
