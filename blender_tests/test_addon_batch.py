@@ -36,7 +36,7 @@ def batch(*args, tmp_path):
 def test_batch_writes_blend_json_and_glb(scene_file, tiny_model_dir, tmp_path):
     outs = [tmp_path / "out" / "result.blend", tmp_path / "out" / "result.json", tmp_path / "out" / "result.glb"]
     proc = batch(scene_file, "--objects", "Suzanne", "Chair", "--out", *outs, "--weights", tiny_model_dir,
-                 "--seed", "3", *FAST, tmp_path=tmp_path)
+                 "--seed", "3", "--name-prefix", "blk_", *FAST, tmp_path=tmp_path)
     assert proc.returncode == 0, proc.stderr
     assert "abstracted 2 object(s) into 8 primitives" in proc.stdout
     assert outs[2].read_bytes()[:4] == b"glTF"
@@ -51,6 +51,7 @@ def test_batch_writes_blend_json_and_glb(scene_file, tiny_model_dir, tmp_path):
         _, prims = primitives_of(name)
         world = np.array([np.array(o.matrix_world) for o in prims])
         np.testing.assert_allclose(world, assembly.matrices(), atol=1e-5)
+        assert all(o.name.startswith(f"blk_{name}_") for o in prims)
     assert "Camera" in bpy.data.objects and not [c for c in bpy.data.collections if c.get(SOURCE_PROP) == "Camera"]
 
 

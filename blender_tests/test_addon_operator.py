@@ -32,14 +32,14 @@ def expected(obj, model, **kwargs):
     return core("pipeline").abstract_mesh(v, f, core_settings(**kwargs), model=model).assembly
 
 
-def check_matches(source, assembly, parented=True):
+def check_matches(source, assembly, parented=True, prefix=""):
     kinds = core("primitives").KINDS
     coll, prims = primitives_of(source.name)
     assert coll.name == source.name
     assert len(prims) == len(assembly) > 0
     for i, obj in enumerate(prims):
         kind = kinds[assembly.kinds[i]]
-        assert obj.name == f"{source.name}_{i:02d}_{kind}"
+        assert obj.name == obj.data.name == f"{prefix}{source.name}_{i:02d}_{kind}"
         assert obj[KIND_PROP] == kind
         assert obj.rotation_mode == "XYZ"
         np.testing.assert_allclose(obj.location, assembly.translation[i], rtol=1e-5, atol=1e-5)
@@ -120,6 +120,16 @@ def test_output_options(tiny):
     prims = check_matches(suzanne, expected(suzanne, tiny, **FAST), parented=False)
     assert suzanne.hide_get()
     assert len({tuple(round(c, 4) for c in o.color) for o in prims}) == len(prims)
+
+
+def test_name_prefix(tiny):
+    bpy.ops.mesh.primitive_monkey_add()
+    suzanne = bpy.context.active_object
+    for prefix in ("blk_", "blk_", ""):  # again with it (the names settle once the old ones are gone), then without
+        run_abstract([suzanne], name_prefix=prefix, **FAST)
+        check_matches(suzanne, expected(suzanne, tiny, **FAST), prefix=prefix)
+    assert len([c for c in bpy.data.collections if c.get(SOURCE_PROP) == "Suzanne"]) == 1
+    assert not any(o.name.startswith("blk_") for o in bpy.data.objects)
 
 
 def test_rerun_replaces_the_previous_result(tiny):

@@ -71,6 +71,7 @@ def parse_args(argv):
     ap.add_argument("--no-parent", dest="parent_to_source", action="store_false", default=None)
     ap.add_argument("--hide-source", action="store_true", default=None)
     ap.add_argument("--color-per-primitive", action="store_true", default=None)
+    ap.add_argument("--name-prefix", help="put this before every primitive's name")
     args = ap.parse_args(argv)
     for out in args.out:
         if Path(out).suffix.lower() not in FORMATS:
@@ -132,7 +133,7 @@ def file_stem(name, taken):
 
 def operator_kwargs(args):
     names = ("seed", "n_points", "max_primitives", "quality", "attempts", "temperature", "top_k", "top_p",
-             "refine_strength", "detail", "refine", "symmetry", "snap", "complete", "parent_to_source", "hide_source", "color_per_primitive")
+             "refine_strength", "detail", "refine", "symmetry", "snap", "complete", "parent_to_source", "hide_source", "color_per_primitive", "name_prefix")
     return {n: getattr(args, n) for n in names if getattr(args, n) is not None}
 
 

@@ -163,12 +163,14 @@ def draw_panel(path):
     except ImportError:
         print("Pillow is not installed: no panel drawing")
         return False
+    from primitive_anything_addon.blender.props import OUTPUT_NAMES
+
     settings = bpy.context.scene.primitive_anything
     props = settings.bl_rna.properties
     sections = [
         ("Sampling", ["n_points", "seed", "temperature", "top_k", "top_p"]),
         ("Model", ["max_primitives", "quality", "attempts", "refine", "refine_strength", "detail", "symmetry", "snap", "complete"]),
-        ("Output", ["parent_to_source", "hide_source", "color_per_primitive", "replace_previous"]),
+        ("Output", list(OUTPUT_NAMES)),
     ]
     font_path = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf"
     font = ImageFont.truetype(font_path, 13) if os.path.exists(font_path) else ImageFont.load_default()

@@ -16,6 +16,7 @@ KIND_PROP = "primitive_anything_kind"  # on each primitive object: "cuboid" / "c
 INDEX_PROP = "primitive_anything_index"
 SOURCE_PROP = "primitive_anything_source"  # on each result collection: the source object's name
 SETTINGS_PROP = "primitive_anything_settings"  # on each result collection: JSON of the settings used
+PREFIX_PROP = "primitive_anything_prefix"  # on a result collection: the Name Prefix its primitives got
 
 # Kind colours (linear RGBA): warm boxes, teal cylinders, violet spheres.
 KIND_COLORS = (
@@ -96,8 +97,8 @@ def primitive_colors(kinds, per_primitive):
     return [(*colorsys.hsv_to_rgb((0.07 + i * golden) % 1.0, 0.65, 0.85), 1.0) for i in range(len(kinds))]
 
 
-def primitive_name(source_name, index, kind):
-    return f"{source_name}_{index:02d}_{kind_names()[kind]}"
+def primitive_name(source_name, index, kind, prefix=""):
+    return f"{prefix}{source_name}_{index:02d}_{kind_names()[kind]}"
 
 
 def can_parent(source):
@@ -128,7 +129,7 @@ def remove_collection(coll):
         if mesh.users == 0:
             bpy.data.meshes.remove(mesh)
     if coll.objects or coll.children:
-        for key in (SOURCE_PROP, SETTINGS_PROP):
+        for key in (SOURCE_PROP, SETTINGS_PROP, PREFIX_PROP):
             coll.pop(key, None)
     else:
         bpy.data.collections.remove(coll)
@@ -143,7 +144,7 @@ def _parent_collection(scene, source):
 
 
 def build_assembly(scene, assembly, name, source=None, parent=False, color_per_primitive=False,
-                   settings_json=None):
+                   settings_json=None, prefix=""):
     """Create a collection called name holding one object per primitive; returns it.
 
     The primitives' world matrices are the assembly's, parented to source or not.
@@ -157,13 +158,15 @@ def build_assembly(scene, assembly, name, source=None, parent=False, color_per_p
             coll[SOURCE_PROP] = source.name
         if settings_json is not None:
             coll[SETTINGS_PROP] = settings_json
+        if prefix:
+            coll[PREFIX_PROP] = prefix
         base = source.name if source is not None else name
         parent = parent and can_parent(source)
         parent_inverse = source.matrix_world.inverted_safe() if parent else None
         colors = primitive_colors(assembly.kinds, color_per_primitive)
         for i in range(len(assembly)):
             kind = int(assembly.kinds[i])
-            obj_name = primitive_name(base, i, kind)
+            obj_name = primitive_name(base, i, kind, prefix)
             mesh = factory.new(kind, obj_name)
             created_meshes.append(mesh)
             mesh.materials.append(kind_material(kind))
@@ -198,10 +201,10 @@ def settle_names(coll, name):
     """Give a collection and its primitives their intended names once older ones are gone."""
     if bpy.data.collections.get(name) in (None, coll):
         coll.name = name
+    base, prefix = coll.get(SOURCE_PROP, name), coll.get(PREFIX_PROP, "")
     for obj in coll.objects:
         if KIND_PROP in obj:
-            base = coll.get(SOURCE_PROP, name)
-            obj.name = primitive_name(base, int(obj[INDEX_PROP]), kind_names().index(obj[KIND_PROP]))
+            obj.name = primitive_name(base, int(obj[INDEX_PROP]), kind_names().index(obj[KIND_PROP]), prefix)
             obj.data.name = obj.name
 
 

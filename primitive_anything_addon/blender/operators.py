@@ -114,7 +114,7 @@ def write_results(context, sources, results, options, settings_json):
             made.append(objects.build_assembly(
                 scene, result.assembly, source.name, source=source,
                 parent=options["parent_to_source"], color_per_primitive=options["color_per_primitive"],
-                settings_json=settings_json,
+                settings_json=settings_json, prefix=options["name_prefix"],
             ))
     except Exception:
         for coll in made:

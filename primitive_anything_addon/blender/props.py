@@ -71,6 +71,10 @@ def setting_properties(options):
             name="Fill Missed Parts", default=True, options=options,
             description="Add primitives where the surface is left uncovered, split one that spans several parts, and make one solid of plates that outline a part (needs Refine)"),
         # Output.
+        "name_prefix": StringProperty(
+            name="Name Prefix", default="", maxlen=32, options=options,
+            description="Put this before the name of every primitive made, e.g. blk_ to find them "
+                        "all in the outliner (empty: <source>_<index>_<kind>)"),
         "parent_to_source": BoolProperty(
             name="Parent to Source", default=True, options=options,
             description="Parent the primitives to the source object, keeping their world placement"),
@@ -87,7 +91,7 @@ def setting_properties(options):
 
 
 SETTING_NAMES = tuple(setting_properties(set()))
-OUTPUT_NAMES = ("parent_to_source", "hide_source", "color_per_primitive", "replace_previous")
+OUTPUT_NAMES = ("name_prefix", "parent_to_source", "hide_source", "color_per_primitive", "replace_previous")
 
 
 class PRIMITIVE_ANYTHING_PG_settings(bpy.types.PropertyGroup):

@@ -41,6 +41,7 @@ def draw_model(layout, s):
 
 
 def draw_output(layout, s):
+    layout.prop(s, "name_prefix")
     col = layout.column(align=True)
     col.prop(s, "parent_to_source")
     col.prop(s, "hide_source")
