@@ -294,6 +294,25 @@ def test_rerun_keeps_primitives_linked_elsewhere(tiny):
     assert len(new) == FAST["max_primitives"] and obj not in new
 
 
+def test_an_object_of_a_linked_collection(tiny, tmp_path):
+    # Props linked from another file (an asset library): its collection cannot take the result.
+    props = bpy.data.collections.new("Props")
+    bpy.ops.mesh.primitive_monkey_add(location=(0.3, 0.0, 0.0))
+    props.objects.link(bpy.context.active_object)
+    library = tmp_path / "props.blend"
+    bpy.data.libraries.write(str(library), {props})
+    bpy.ops.wm.read_homefile(use_empty=True)
+    with bpy.data.libraries.load(str(library), link=True) as (_, into):
+        into.collections = ["Props"]
+    bpy.context.scene.collection.children.link(into.collections[0])
+    suzanne = bpy.data.objects["Suzanne"]
+    assert suzanne.library is not None
+    assert run_abstract([suzanne], **FAST) == {"FINISHED"}
+    check_matches(suzanne, expected(suzanne, tiny, **FAST))
+    coll, _ = primitives_of("Suzanne")
+    assert coll.name in bpy.context.scene.collection.children and coll.library is None
+
+
 def test_bundled_model_blocks_out_a_subdivided_suzanne_as_solids(clean_scene, bundled_model):
     """The first thing an artist tries: the default Suzanne, smoothed.  The surface score alone
     preferred a shell of some fifty thin plates over it; a blockout fills the head."""

@@ -136,9 +136,11 @@ def remove_collection(coll):
 
 
 def _parent_collection(scene, source):
+    """Where the result collection goes: beside the source, in the first of its collections in
+    this scene that can take a child (not one linked from a library), else the scene's own."""
     if source is not None:
         for coll in source.users_collection:
-            if coll == scene.collection or coll in scene.collection.children_recursive:
+            if coll.is_editable and (coll == scene.collection or coll in scene.collection.children_recursive):
                 return coll
     return scene.collection
 
