@@ -1,7 +1,8 @@
 """Blender object -> world-space triangles as NumPy arrays.
 
 The geometry is the evaluated one (modifiers as displayed; curves, text, surfaces and
-metaballs through their evaluated mesh), read with ``foreach_get`` into float32/int32
+metaballs through their evaluated mesh; what the object instances, a linked collection
+instance or Geometry Nodes instances, with it), read with ``foreach_get`` into float32/int32
 buffers, never Python lists, so a million-face mesh costs tens of MB.  Meshes with more
 than ``MAX_TRIANGLES`` triangles are reduced to a seeded uniform subset of them: the
 core samples its points area-weighted over the triangles it gets, so a uniform subset
@@ -18,8 +19,13 @@ class GeometryError(ValueError):
     """The object yields no usable geometry; a one-line message to follow "<name>: "."""
 
 
+def is_collection_instance(obj):
+    """An empty that shows a collection (Link > Instance Collections, an asset dragged in)."""
+    return obj.type == "EMPTY" and obj.instance_type == "COLLECTION" and obj.instance_collection is not None
+
+
 def has_geometry_type(obj):
-    return obj is not None and obj.type in GEOMETRY_TYPES
+    return obj is not None and (obj.type in GEOMETRY_TYPES or is_collection_instance(obj))
 
 
 def _read_mesh(mesh):
@@ -34,6 +40,42 @@ def _read_mesh(mesh):
     return co.reshape(nv, 3), tris.reshape(nt, 3)
 
 
+def _evaluated_triangles(evaluated, depsgraph=None):
+    """(co, tris) of an evaluated object's own mesh (empty arrays when it has none)."""
+    try:
+        mesh = evaluated.to_mesh(preserve_all_data_layers=False, depsgraph=depsgraph)
+    except RuntimeError as e:
+        raise GeometryError(f"Blender could not make a mesh of it ({e})") from None
+    try:
+        if mesh is None:
+            return np.zeros((0, 3), np.float32), np.zeros((0, 3), np.int32)
+        return _read_mesh(mesh)
+    finally:
+        evaluated.to_mesh_clear()
+
+
+def _instanced_parts(obj, depsgraph):
+    """[(co, tris, world matrix)] of every surface that ``obj`` instances, as displayed.
+
+    Blender lists instances only while it walks the depsgraph's object_instances (every
+    object in the view layer), so this runs only for objects that can make any.
+    """
+    parts = []
+    for inst in depsgraph.object_instances:
+        if not inst.is_instance or inst.parent is None or inst.parent.original != obj:
+            continue
+        part = inst.object
+        if part.type in GEOMETRY_TYPES:
+            co, tris = _evaluated_triangles(part)
+            if len(tris):
+                parts.append((co, tris, np.array(inst.matrix_world, dtype=np.float64)))
+    return parts
+
+
+def _may_instance(obj, evaluated):
+    return evaluated.is_instancer or any(m.type == "NODES" for m in getattr(obj, "modifiers", ()))
+
+
 def world_geometry(obj, depsgraph, seed=0, max_triangles=MAX_TRIANGLES):
     """World-space (v, 3) float64 vertices and (f, 3) int64 faces of obj as displayed,
     wound outward as the object's own faces are (also when its transform mirrors it).
@@ -43,31 +85,43 @@ def world_geometry(obj, depsgraph, seed=0, max_triangles=MAX_TRIANGLES):
     if not has_geometry_type(obj):
         raise GeometryError(f"a {obj.type.lower()} object has no surface")
     evaluated = obj.evaluated_get(depsgraph)
-    try:
-        mesh = evaluated.to_mesh(preserve_all_data_layers=False, depsgraph=depsgraph)
-    except RuntimeError as e:
-        raise GeometryError(f"Blender could not make a mesh of it ({e})") from None
-    try:
-        if mesh is None:
-            raise GeometryError("the object has no geometry")
-        co, tris = _read_mesh(mesh)
-    finally:
-        evaluated.to_mesh_clear()
-    if len(tris) == 0:
+    parts = []  # (local float32 vertices, int32 triangles, 4x4 world matrix)
+    if obj.type in GEOMETRY_TYPES and (not evaluated.is_instancer or obj.show_instancer_for_viewport):
+        co, tris = _evaluated_triangles(evaluated, depsgraph)
+        if len(tris):
+            parts.append((co, tris, np.array(evaluated.matrix_world, dtype=np.float64)))
+    if _may_instance(obj, evaluated):
+        parts += _instanced_parts(obj, depsgraph)
+    if not parts:
         hint = " (a curve or text needs Extrude or Bevel depth)" if obj.type in {"CURVE", "FONT"} else ""
-        raise GeometryError(f"the object has no faces{hint}")
-    if len(tris) > max_triangles:
-        keep = np.random.default_rng(seed).choice(len(tris), size=max_triangles, replace=False)
-        tris = tris[np.sort(keep)]
-    used, faces = np.unique(tris, return_inverse=True)
-    local = co[used].astype(np.float64)  # only the vertices the kept triangles use
-    if not np.isfinite(local).all():
-        raise GeometryError("the mesh has NaN or infinite coordinates")
-    M = np.array(evaluated.matrix_world, dtype=np.float64)  # (4, 4)
-    world = local @ M[:3, :3].T + M[:3, 3]
-    if not np.isfinite(world).all() or np.abs(world).max() > MAX_COORDINATE:
-        raise GeometryError(f"coordinates reach beyond {MAX_COORDINATE:.0e}; scale the object down")
-    faces = faces.reshape(-1, 3).astype(np.int64)
-    # A mirroring transform (a scale of -1, as S X -1 gives) turns the faces inside out in
-    # world space; Blender draws and renders them the same, so wind them back.
-    return world, (faces[:, ::-1] if np.linalg.det(M[:3, :3]) < 0 else faces)
+        what = "its collection has no faces" if is_collection_instance(obj) else f"the object has no faces{hint}"
+        raise GeometryError(what)
+    total = sum(len(t) for _, t, _ in parts)
+    keep = None
+    if total > max_triangles:
+        keep = np.sort(np.random.default_rng(seed).choice(total, size=max_triangles, replace=False))
+    vertices, faces, start, offset = [], [], 0, 0
+    for co, tris, M in parts:
+        if keep is not None:  # this part's share of the seeded uniform subset
+            lo, hi = np.searchsorted(keep, [start, start + len(tris)])
+            picked = keep[lo:hi] - start
+            start += len(tris)
+            tris = tris[picked]
+            if len(tris) == 0:
+                continue
+        used, local_faces = np.unique(tris, return_inverse=True)
+        local = co[used].astype(np.float64)  # only the vertices the kept triangles use
+        if not np.isfinite(local).all():
+            raise GeometryError("the mesh has NaN or infinite coordinates")
+        world = local @ M[:3, :3].T + M[:3, 3]
+        if not np.isfinite(world).all() or np.abs(world).max() > MAX_COORDINATE:
+            raise GeometryError(f"coordinates reach beyond {MAX_COORDINATE:.0e}; scale the object down")
+        local_faces = local_faces.reshape(-1, 3).astype(np.int64)
+        # A mirroring transform (a scale of -1, as S X -1 gives) turns the faces inside out in
+        # world space; Blender draws and renders them the same, so wind them back.
+        if np.linalg.det(M[:3, :3]) < 0:
+            local_faces = local_faces[:, ::-1]
+        vertices.append(world)
+        faces.append(local_faces + offset)
+        offset += len(world)
+    return np.concatenate(vertices), np.concatenate(faces)

@@ -150,7 +150,7 @@ class OBJECT_OT_primitive_anything_abstract(bpy.types.Operator):
             cls.poll_message_set("Select one or more mesh objects")
             return False
         if not pick_sources(context)[0]:
-            cls.poll_message_set("Select a mesh, curve, text or metaball object (not only primitives)")
+            cls.poll_message_set("Select a mesh, curve, text or metaball object, or a collection instance (not only primitives)")
             return False
         return True
 
