@@ -87,3 +87,22 @@ def test_batch_json_names_from_object_names_with_slashes(scene_file, tiny_model_
     proc = batch(scene_file, "--out", tmp_path / "all.json", "--weights", tiny_model_dir, *FAST, tmp_path=tmp_path)
     assert proc.returncode == 0, proc.stderr
     assert sorted(p.name for p in tmp_path.glob("all_*.json")) == ["all_Chair_Left.json", "all_Suzanne.json"]
+
+
+def test_batch_abstracts_a_collection_instance_by_name(clean_scene, tiny_model_dir, tmp_path):
+    bpy.ops.mesh.primitive_monkey_add()
+    suzanne = bpy.context.active_object
+    props = bpy.data.collections.new("Props")
+    bpy.context.scene.collection.objects.unlink(suzanne)
+    props.objects.link(suzanne)
+    empty = bpy.data.objects.new("PropInstance", None)
+    empty.instance_type, empty.instance_collection, empty.location = "COLLECTION", props, (2.0, 0.0, 0.0)
+    bpy.context.scene.collection.objects.link(empty)  # Props itself is in no scene: only the instance shows it
+    path = tmp_path / "instance.blend"
+    bpy.ops.wm.save_as_mainfile(filepath=str(path), copy=True)
+    proc = batch(path, "--objects", "PropInstance", "--out", tmp_path / "prop.json", "--weights", tiny_model_dir,
+                 *FAST, tmp_path=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assembly, meta = core("assembly_io").read_json(tmp_path / "prop.json")
+    assert len(assembly) == 4 and meta["source"] == "PropInstance"
+    assert np.all(assembly.translation[:, 0] > 0.5)  # where the instance shows Suzanne, not where she is

@@ -51,7 +51,7 @@ def leave(code):
 def parse_args(argv):
     ap = argparse.ArgumentParser(prog="batch_abstract.py", description=__doc__.splitlines()[0])
     ap.add_argument("scene", nargs="?", help=".blend file to open (default: the file Blender opened)")
-    ap.add_argument("--objects", nargs="+", metavar="NAME", help="objects to abstract (default: all meshes)")
+    ap.add_argument("--objects", nargs="+", metavar="NAME", help="objects to abstract (default: all meshes; collection instances by name)")
     ap.add_argument("--out", nargs="+", required=True, metavar="PATH", help="result files: .blend .json .glb")
     ap.add_argument("--weights", metavar="DIR", help="model folder (model.json + model.npz) instead of the bundled one")
     ap.add_argument("--seed", type=int)
@@ -98,6 +98,11 @@ def addon_package():
     return cls.__module__.rsplit(".blender", 1)[0]
 
 
+def shows_collection(obj):
+    """A collection instance (the add-on reads what it shows)."""
+    return obj.type == "EMPTY" and obj.instance_type == "COLLECTION" and obj.instance_collection is not None
+
+
 def pick_objects(scene, names):
     if names is None:
         return [o for o in scene.objects if o.type == "MESH" and "primitive_anything_kind" not in o]
@@ -105,7 +110,7 @@ def pick_objects(scene, names):
     if missing:
         raise RuntimeError(f"no object named {', '.join(missing)} in scene {scene.name!r}")
     objs = [scene.objects[n] for n in names]
-    flat = [f"{o.name} ({o.type.lower()})" for o in objs if o.type not in SURFACE_TYPES]
+    flat = [f"{o.name} ({o.type.lower()})" for o in objs if o.type not in SURFACE_TYPES and not shows_collection(o)]
     if flat:
         raise RuntimeError(f"no surface to abstract in {', '.join(flat)}")
     return objs
