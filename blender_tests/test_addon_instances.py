@@ -107,22 +107,42 @@ def test_an_instance_of_an_empty_collection_says_so(tiny):
         run_abstract([empty], **FAST)
 
 
-def test_geometry_nodes_instances_are_read_with_the_object(tiny):
-    bpy.ops.mesh.primitive_plane_add(size=2.0, location=(0.0, 0.0, 1.0))
-    plane = bpy.context.active_object
+def cubes_on_points(obj, size=0.5):
+    """Geometry Nodes on obj: a cube instanced on each of its vertices (not realized)."""
     group = bpy.data.node_groups.new("Cubes on corners", "GeometryNodeTree")
     group.interface.new_socket(name="Geometry", in_out="INPUT", socket_type="NodeSocketGeometry")
     group.interface.new_socket(name="Geometry", in_out="OUTPUT", socket_type="NodeSocketGeometry")
     into, out = group.nodes.new("NodeGroupInput"), group.nodes.new("NodeGroupOutput")
     cube, on_points = group.nodes.new("GeometryNodeMeshCube"), group.nodes.new("GeometryNodeInstanceOnPoints")
-    cube.inputs["Size"].default_value = (0.5, 0.5, 0.5)
+    cube.inputs["Size"].default_value = (size, size, size)
     group.links.new(into.outputs[0], on_points.inputs["Points"])
     group.links.new(cube.outputs[0], on_points.inputs["Instance"])
     group.links.new(on_points.outputs[0], out.inputs[0])
-    plane.modifiers.new("Cubes", "NODES").node_group = group
+    obj.modifiers.new("Cubes", "NODES").node_group = group
     bpy.context.view_layer.update()
+
+
+def test_geometry_nodes_instances_are_read_with_the_object(tiny):
+    bpy.ops.mesh.primitive_plane_add(size=2.0, location=(0.0, 0.0, 1.0))
+    plane = bpy.context.active_object
+    cubes_on_points(plane)
     v, f = read(plane)
     assert len(f) == 4 * 12  # a cube on each corner, the points themselves no surface
     np.testing.assert_allclose(v.min(0), [-1.25, -1.25, 0.75], atol=1e-5)
     np.testing.assert_allclose(v.max(0), [1.25, 1.25, 1.25], atol=1e-5)
     assert run_abstract([plane], **FAST) == {"FINISHED"}
+
+
+def test_a_scatter_of_copies_is_read_once_and_cut_to_the_triangle_limit(tiny):
+    bpy.ops.mesh.primitive_grid_add(x_subdivisions=30, y_subdivisions=30, size=2.0)
+    grid = bpy.context.active_object
+    cubes_on_points(grid, size=0.02)
+    mesh_input = importlib.import_module(f"{MODULE}.blender.mesh_input")
+    dg = bpy.context.evaluated_depsgraph_get()
+    v, f = mesh_input.world_geometry(grid, dg)
+    points = len(grid.data.vertices)
+    assert len(f) == points * 12 and len(v) == points * 8  # every copy its own vertices
+    v, f = mesh_input.world_geometry(grid, dg, max_triangles=600)
+    assert len(f) == 600 and len(v) == len(np.unique(f))
+    spread = np.ptp(v, axis=0)
+    assert spread[0] > 1.8 and spread[1] > 1.8  # a uniform subset over all the copies

@@ -55,21 +55,26 @@ def _evaluated_triangles(evaluated, depsgraph=None):
 
 
 def _instanced_parts(obj, depsgraph):
-    """[(co, tris, world matrix)] of every surface that ``obj`` instances, as displayed.
+    """[(co, tris, (k, 4, 4) world matrices)]: every surface that ``obj`` instances, as
+    displayed, one entry per distinct mesh (a scatter of 10,000 copies is read once).
 
     Blender lists instances only while it walks the depsgraph's object_instances (every
     object in the view layer), so this runs only for objects that can make any.
     """
-    parts = []
+    meshes, matrices = {}, {}
     for inst in depsgraph.object_instances:
         if not inst.is_instance or inst.parent is None or inst.parent.original != obj:
             continue
         part = inst.object
-        if part.type in GEOMETRY_TYPES:
-            co, tris = _evaluated_triangles(part)
-            if len(tris):
-                parts.append((co, tris, np.array(inst.matrix_world, dtype=np.float64)))
-    return parts
+        if part.type not in GEOMETRY_TYPES:
+            continue
+        # copies of one mesh share its evaluated data; a curve's mesh depends on its object
+        key = part.data.as_pointer() if part.type == "MESH" else ("object", part.as_pointer())
+        if key not in meshes:
+            meshes[key] = _evaluated_triangles(part)
+            matrices[key] = []
+        matrices[key].append(np.array(inst.matrix_world, dtype=np.float64))
+    return [(*meshes[k], np.array(matrices[k])) for k in meshes if len(meshes[k][1])]
 
 
 def _may_instance(obj, evaluated):
@@ -85,43 +90,66 @@ def world_geometry(obj, depsgraph, seed=0, max_triangles=MAX_TRIANGLES):
     if not has_geometry_type(obj):
         raise GeometryError(f"a {obj.type.lower()} object has no surface")
     evaluated = obj.evaluated_get(depsgraph)
-    parts = []  # (local float32 vertices, int32 triangles, 4x4 world matrix)
+    parts = []  # (local float32 vertices, int32 triangles, (k, 4, 4) world matrices of its copies)
     if obj.type in GEOMETRY_TYPES and (not evaluated.is_instancer or obj.show_instancer_for_viewport):
         co, tris = _evaluated_triangles(evaluated, depsgraph)
         if len(tris):
-            parts.append((co, tris, np.array(evaluated.matrix_world, dtype=np.float64)))
+            parts.append((co, tris, np.array(evaluated.matrix_world, dtype=np.float64)[None]))
     if _may_instance(obj, evaluated):
         parts += _instanced_parts(obj, depsgraph)
     if not parts:
         hint = " (a curve or text needs Extrude or Bevel depth)" if obj.type in {"CURVE", "FONT"} else ""
         what = "its collection has no faces" if is_collection_instance(obj) else f"the object has no faces{hint}"
         raise GeometryError(what)
-    total = sum(len(t) for _, t, _ in parts)
+    total = sum(len(t) * len(Ms) for _, t, Ms in parts)
     keep = None
     if total > max_triangles:
         keep = np.sort(np.random.default_rng(seed).choice(total, size=max_triangles, replace=False))
     vertices, faces, start, offset = [], [], 0, 0
-    for co, tris, M in parts:
-        if keep is not None:  # this part's share of the seeded uniform subset
-            lo, hi = np.searchsorted(keep, [start, start + len(tris)])
+    for co, tris, Ms in parts:
+        count = len(tris) * len(Ms)
+        if keep is None:
+            picked = None
+        else:  # this part's share of the seeded uniform subset of all triangles
+            lo, hi = np.searchsorted(keep, [start, start + count])
             picked = keep[lo:hi] - start
-            start += len(tris)
-            tris = tris[picked]
-            if len(tris) == 0:
+            if len(picked) == 0:
+                start += count
                 continue
-        used, local_faces = np.unique(tris, return_inverse=True)
-        local = co[used].astype(np.float64)  # only the vertices the kept triangles use
-        if not np.isfinite(local).all():
-            raise GeometryError("the mesh has NaN or infinite coordinates")
-        world = local @ M[:3, :3].T + M[:3, 3]
-        if not np.isfinite(world).all() or np.abs(world).max() > MAX_COORDINATE:
-            raise GeometryError(f"coordinates reach beyond {MAX_COORDINATE:.0e}; scale the object down")
-        local_faces = local_faces.reshape(-1, 3).astype(np.int64)
-        # A mirroring transform (a scale of -1, as S X -1 gives) turns the faces inside out in
-        # world space; Blender draws and renders them the same, so wind them back.
-        if np.linalg.det(M[:3, :3]) < 0:
-            local_faces = local_faces[:, ::-1]
+        start += count
+        world, part_faces = _place(co, tris, Ms, picked)
         vertices.append(world)
-        faces.append(local_faces + offset)
+        faces.append(part_faces + offset)
         offset += len(world)
     return np.concatenate(vertices), np.concatenate(faces)
+
+
+def _place(co, tris, Ms, picked=None):
+    """World vertices (only those used) and faces of the triangles ``picked`` (indices into
+    the copies' triangles in turn; None: all) of a mesh placed by each matrix of Ms."""
+    n, t = len(co), len(tris)
+    if picked is None:
+        picked = np.arange(t * len(Ms))
+    copy, tri = np.divmod(picked, t)
+    corners = tris[tri].astype(np.int64)
+    if len(Ms) > 1:
+        corners += copy[:, None] * n  # a vertex of each copy is its own vertex
+    used, inverse = np.unique(corners, return_inverse=True)
+    at, vertex = np.divmod(used, n)
+    local = co[vertex].astype(np.float64)  # only the vertices the kept triangles use
+    if not np.isfinite(local).all():
+        raise GeometryError("the mesh has NaN or infinite coordinates")
+    if len(Ms) == 1:
+        world = local @ Ms[0, :3, :3].T + Ms[0, :3, 3]
+    else:
+        world = np.einsum("vij,vj->vi", Ms[at, :3, :3], local) + Ms[at, :3, 3]
+    if not np.isfinite(world).all() or np.abs(world).max() > MAX_COORDINATE:
+        raise GeometryError(f"coordinates reach beyond {MAX_COORDINATE:.0e}; scale the object down")
+    part_faces = inverse.reshape(-1, 3).astype(np.int64)
+    # A mirroring transform (a scale of -1, as S X -1 gives) turns the faces inside out in
+    # world space; Blender draws and renders them the same, so wind them back.
+    mirrored = np.linalg.det(Ms[:, :3, :3]) < 0
+    if mirrored.any():
+        flip = mirrored[copy]
+        part_faces[flip] = part_faces[flip][:, ::-1]
+    return world, part_faces
