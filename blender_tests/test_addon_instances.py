@@ -100,6 +100,19 @@ def test_a_collection_instance_is_abstracted_and_the_primitives_follow_it(prop, 
     assert not [c for c in bpy.data.collections if c.get(SOURCE_PROP) in ("Suzanne", "Cube")]
 
 
+def test_primitives_made_inside_the_collection_are_not_read_as_its_shape(prop):
+    empty, suzanne = prop[:2]
+    before = read(empty)
+    bpy.context.view_layer.layer_collection.children["Props"].exclude = False
+    assert run_abstract([suzanne], **FAST) == {"FINISHED"}  # its result goes beside it, into Props
+    coll, _ = primitives_of("Suzanne")
+    assert coll.name in empty.instance_collection.children
+    bpy.context.view_layer.update()
+    after = read(empty)
+    np.testing.assert_array_equal(after[0], before[0])
+    np.testing.assert_array_equal(after[1], before[1])
+
+
 def test_an_instance_of_an_empty_collection_says_so(tiny):
     empty = instance_of(bpy.data.collections.new("Nothing"), "NothingInstance")
     select_only([empty])

@@ -10,6 +10,8 @@ keeps the surface distribution (in expectation) at bounded cost.
 """
 import numpy as np
 
+from .objects import KIND_PROP
+
 GEOMETRY_TYPES = {"MESH", "CURVE", "SURFACE", "FONT", "META"}
 MAX_TRIANGLES = 500_000
 MAX_COORDINATE = 1.0e8  # beyond this float32 editing breaks down (1e8 m: ~8 m steps)
@@ -66,8 +68,8 @@ def _instanced_parts(obj, depsgraph):
         if not inst.is_instance or inst.parent is None or inst.parent.original != obj:
             continue
         part = inst.object
-        if part.type not in GEOMETRY_TYPES:
-            continue
+        if part.type not in GEOMETRY_TYPES or KIND_PROP in part.original:
+            continue  # an earlier result made beside a source inside the collection is not its shape
         # copies of one mesh share its evaluated data; a curve's mesh depends on its object
         key = part.data.as_pointer() if part.type == "MESH" else ("object", part.as_pointer())
         if key not in meshes:
