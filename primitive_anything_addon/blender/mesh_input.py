@@ -130,18 +130,18 @@ def _place(co, tris, Ms, picked=None):
     """World vertices (only those used) and faces of the triangles ``picked`` (indices into
     the copies' triangles in turn; None: all) of a mesh placed by each matrix of Ms."""
     n, t = len(co), len(tris)
-    if picked is None:
-        picked = np.arange(t * len(Ms))
-    copy, tri = np.divmod(picked, t)
-    corners = tris[tri].astype(np.int64)
-    if len(Ms) > 1:
-        corners += copy[:, None] * n  # a vertex of each copy is its own vertex
+    if len(Ms) == 1:  # an object's own mesh: as it is, int32, so that a million faces stay cheap
+        copy = None
+        corners = tris if picked is None else tris[picked]
+    else:
+        copy, tri = np.divmod(np.arange(t * len(Ms)) if picked is None else picked, t)
+        corners = tris[tri].astype(np.int64) + copy[:, None] * n  # each copy has its own vertices
     used, inverse = np.unique(corners, return_inverse=True)
-    at, vertex = np.divmod(used, n)
+    at, vertex = (None, used) if copy is None else np.divmod(used, n)
     local = co[vertex].astype(np.float64)  # only the vertices the kept triangles use
     if not np.isfinite(local).all():
         raise GeometryError("the mesh has NaN or infinite coordinates")
-    if len(Ms) == 1:
+    if copy is None:
         world = local @ Ms[0, :3, :3].T + Ms[0, :3, 3]
     else:
         world = np.einsum("vij,vj->vi", Ms[at, :3, :3], local) + Ms[at, :3, 3]
@@ -151,7 +151,7 @@ def _place(co, tris, Ms, picked=None):
     # A mirroring transform (a scale of -1, as S X -1 gives) turns the faces inside out in
     # world space; Blender draws and renders them the same, so wind them back.
     mirrored = np.linalg.det(Ms[:, :3, :3]) < 0
-    if mirrored.any():
-        flip = mirrored[copy]
-        part_faces[flip] = part_faces[flip][:, ::-1]
+    if copy is None:
+        return world, (part_faces[:, ::-1] if mirrored[0] else part_faces)
+    part_faces[mirrored[copy]] = part_faces[mirrored[copy]][:, ::-1]
     return world, part_faces
