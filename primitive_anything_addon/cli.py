@@ -42,6 +42,43 @@ class CliError(Exception):
     """A one-line, user-facing failure for one input file."""
 
 
+# glTF geometry compression that trimesh decodes only with an extra module, if at all: without
+# it the positions come back as zeros (a warning, then "the mesh has zero size").
+GLTF_COMPRESSION = {"KHR_draco_mesh_compression": ("Draco", "DracoPy"), "EXT_meshopt_compression": ("meshopt", None)}
+
+
+def gltf_extensions(path):
+    """The extensions a .glb/.gltf file says it uses (empty when its header cannot be read)."""
+    import json
+    import struct
+
+    try:
+        with open(path, "rb") as fh:
+            head = fh.read(20)
+            if head[:4] == b"glTF" and len(head) == 20 and head[16:20] == b"JSON":
+                doc = json.loads(fh.read(struct.unpack("<I", head[12:16])[0]))
+            else:
+                fh.seek(0)
+                doc = json.load(fh)
+    except (OSError, ValueError, UnicodeDecodeError, struct.error):
+        return set()
+    if not isinstance(doc, dict):
+        return set()
+    return set(doc.get("extensionsUsed") or []) | set(doc.get("extensionsRequired") or [])
+
+
+def check_gltf_compression(path):
+    """CliError for geometry compressed in a way this machine cannot decode."""
+    import importlib.util
+
+    for name in sorted(gltf_extensions(path) & set(GLTF_COMPRESSION)):
+        kind, module = GLTF_COMPRESSION[name]
+        if module is None or importlib.util.find_spec(module) is None:
+            also = f", or pip install {module}" if module else ""
+            raise CliError(f"its geometry is {kind}-compressed ({name}), which this reader cannot decode: "
+                           f"export it without compression, abstract it in Blender (its glTF importer decodes it){also}")
+
+
 def load_mesh(path):
     """(vertices, faces) of a mesh file, scenes flattened with their node transforms."""
     import trimesh
@@ -50,6 +87,8 @@ def load_mesh(path):
         raise CliError("file not found")
     if os.path.getsize(path) > MAX_FILE_BYTES:
         raise CliError("file is larger than 2 GB")
+    if path.lower().endswith((".glb", ".gltf")):
+        check_gltf_compression(path)
     try:
         mesh = trimesh.load(path, force="mesh", process=False)
     except Exception as exc:  # trimesh raises many types for unreadable files

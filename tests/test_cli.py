@@ -1,5 +1,6 @@
 """The command line: outputs in the file's own coordinates, up-axis handling, folders,
 and one-line errors with a non-zero exit for bad input."""
+import importlib.util
 import json
 import os
 import subprocess
@@ -94,6 +95,34 @@ def test_an_unreadable_file_names_its_format(tiny_weights, tmp_path):
     r = run_cli([str(broken), "-o", str(tmp_path / "x.json")], tiny_weights)
     assert r.returncode != 0 and r.stderr.strip().splitlines() == [r.stderr.strip()]
     assert "not a readable OFF file" in r.stderr, r.stderr
+
+
+def compressed_gltf(path, extension):
+    """A glTF file that says its geometry is compressed (the header is all the CLI reads)."""
+    doc = json.dumps({"asset": {"version": "2.0"}, "extensionsUsed": [extension],
+                      "extensionsRequired": [extension]}).encode()
+    if path.suffix == ".gltf":
+        path.write_bytes(doc)
+        return path
+    doc += b" " * (-len(doc) % 4)
+    chunk = len(doc).to_bytes(4, "little") + b"JSON" + doc
+    path.write_bytes(b"glTF" + (2).to_bytes(4, "little") + (12 + len(chunk)).to_bytes(4, "little") + chunk)
+    return path
+
+
+@pytest.mark.parametrize("name, extension, message", [
+    ("draco.glb", "KHR_draco_mesh_compression", "Draco-compressed"),
+    ("draco.gltf", "KHR_draco_mesh_compression", "pip install DracoPy"),
+    ("meshopt.glb", "EXT_meshopt_compression", "meshopt-compressed"),
+])
+def test_compressed_gltf_says_what_to_do(tiny_weights, tmp_path, name, extension, message):
+    path = compressed_gltf(tmp_path / name, extension)
+    if extension.startswith("KHR_draco") and importlib.util.find_spec("DracoPy") is not None:
+        pytest.skip("DracoPy is installed: trimesh decodes Draco here")
+    r = run_cli([str(path), "-o", str(tmp_path / "x.json")], tiny_weights)
+    lines = r.stderr.strip().splitlines()
+    assert r.returncode != 0 and len(lines) == 1 and message in lines[0] and "Blender" in lines[0], r.stderr
+    assert not (tmp_path / "x.json").exists()
 
 
 @pytest.mark.parametrize("name, message", [("missing.ply", "not found"), ("garbage.obj", ""), ("empty.ply", ""),
