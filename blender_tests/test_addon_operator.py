@@ -122,6 +122,21 @@ def test_output_options(tiny):
     assert len({tuple(round(c, 4) for c in o.color) for o in prims}) == len(prims)
 
 
+def test_a_renamed_source_still_replaces_its_result(tiny):
+    bpy.ops.mesh.primitive_monkey_add()
+    suzanne = bpy.context.active_object
+    run_abstract([suzanne], **FAST)
+    suzanne.name = "Monkey"
+    run_abstract([suzanne], **FAST)
+    assert [c.name for c in bpy.data.collections if c.get(SOURCE_PROP)] == ["Monkey"]
+    check_matches(suzanne, expected(suzanne, tiny, **FAST))
+    bpy.ops.mesh.primitive_monkey_add()  # a new object under the old name is another source
+    other = bpy.context.active_object
+    other.name = "Suzanne"
+    run_abstract([other], **FAST)
+    assert sorted(c.name for c in bpy.data.collections if c.get(SOURCE_PROP)) == ["Monkey", "Suzanne"]
+
+
 def test_name_prefix(tiny):
     bpy.ops.mesh.primitive_monkey_add()
     suzanne = bpy.context.active_object

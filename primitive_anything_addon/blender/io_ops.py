@@ -23,7 +23,7 @@ def gather_primitives(context):
         if objects.is_primitive(obj):
             found[obj.name] = obj
             continue
-        for coll in objects.result_collections(obj.name):
+        for coll in objects.result_collections(obj):
             sources.append(obj.name)
             for child in coll.objects:
                 if objects.is_primitive(child):

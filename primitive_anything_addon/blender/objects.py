@@ -15,6 +15,7 @@ import numpy as np
 KIND_PROP = "primitive_anything_kind"  # on each primitive object: "cuboid" / "cylinder" / "ellipsoid"
 INDEX_PROP = "primitive_anything_index"
 SOURCE_PROP = "primitive_anything_source"  # on each result collection: the source object's name
+SOURCE_OBJECT_PROP = "primitive_anything_source_object"  # and the object itself (survives a rename)
 SETTINGS_PROP = "primitive_anything_settings"  # on each result collection: JSON of the settings used
 PREFIX_PROP = "primitive_anything_prefix"  # on a result collection: the Name Prefix its primitives got
 
@@ -108,9 +109,15 @@ def can_parent(source):
     return not (source.type == "CURVE" and getattr(source.data, "use_path", False))
 
 
-def result_collections(source_name):
-    """Collections made earlier for this source (found by their tag, not by name)."""
-    return [c for c in bpy.data.collections if c.get(SOURCE_PROP) == source_name]
+def result_collections(source):
+    """Collections made earlier for this source object (found by their tag, not by their name):
+    the object they point at, or, made before they pointed at it, its name."""
+    found = []
+    for c in bpy.data.collections:
+        target = c.get(SOURCE_OBJECT_PROP)
+        if target == source or (target is None and SOURCE_PROP in c and c[SOURCE_PROP] == source.name):
+            found.append(c)
+    return found
 
 
 def remove_collection(coll):
@@ -129,7 +136,7 @@ def remove_collection(coll):
         if mesh.users == 0:
             bpy.data.meshes.remove(mesh)
     if coll.objects or coll.children:
-        for key in (SOURCE_PROP, SETTINGS_PROP, PREFIX_PROP):
+        for key in (SOURCE_PROP, SOURCE_OBJECT_PROP, SETTINGS_PROP, PREFIX_PROP):
             coll.pop(key, None)
     else:
         bpy.data.collections.remove(coll)
@@ -158,6 +165,7 @@ def build_assembly(scene, assembly, name, source=None, parent=False, color_per_p
         coll = bpy.data.collections.new(name)
         if source is not None:
             coll[SOURCE_PROP] = source.name
+            coll[SOURCE_OBJECT_PROP] = source
         if settings_json is not None:
             coll[SETTINGS_PROP] = settings_json
         if prefix:

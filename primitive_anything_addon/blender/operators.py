@@ -110,7 +110,7 @@ def write_results(context, sources, results, options, settings_json):
     try:
         for source, result in zip(sources, results):
             if options["replace_previous"]:
-                old += objects.result_collections(source.name)
+                old += objects.result_collections(source)
             made.append(objects.build_assembly(
                 scene, result.assembly, source.name, source=source,
                 parent=options["parent_to_source"], color_per_primitive=options["color_per_primitive"],
