@@ -27,24 +27,29 @@ sys.path.insert(0, ROOT)
 from primitive_anything_addon.blender.mesh_input import world_geometry  # noqa: E402
 
 
-def grid(n):
-    """A wavy n x n vertex quad grid, built with foreach_set."""
+def grid(n, name="Grid"):
+    """A wavy n x n vertex quad grid ((n - 1)^2 faces), built with foreach_set in a fraction of a second."""
     u = np.linspace(-1.0, 1.0, n, dtype=np.float32)
     x, y = np.meshgrid(u, u, indexing="ij")
     co = np.stack([x, y, 0.2 * np.sin(3 * math.pi * x) * np.cos(2 * math.pi * y)], -1).reshape(-1, 3)
     i = np.arange(n * n).reshape(n, n)
     quads = np.stack([i[:-1, :-1], i[1:, :-1], i[1:, 1:], i[:-1, 1:]], -1).reshape(-1, 4)
-    mesh = bpy.data.meshes.new("Grid")
+    mesh = bpy.data.meshes.new(name)
     mesh.vertices.add(len(co))
     mesh.vertices.foreach_set("co", co.ravel())
     mesh.loops.add(quads.size)
     mesh.loops.foreach_set("vertex_index", quads.ravel().astype(np.int32))
     mesh.polygons.add(len(quads))
     mesh.polygons.foreach_set("loop_start", np.arange(0, quads.size, 4, dtype=np.int32))
-    mesh.update()
-    obj = bpy.data.objects.new("Grid", mesh)
+    mesh.update(calc_edges=True)
+    obj = bpy.data.objects.new(name, mesh)
     bpy.context.scene.collection.objects.link(obj)
-    return obj, f"{len(quads):,} quads"
+    return obj
+
+
+def quad_grid(n):
+    obj = grid(n)
+    return obj, f"{len(obj.data.polygons):,} quads"
 
 
 def scatter(n):
@@ -99,7 +104,7 @@ def main(argv=None):
     args = ap.parse_args(argv)
     print("| input | triangles read | vertices | seconds (best of %d) |" % args.repeat)
     print("|---|---|---|---|")
-    for make, size in ((grid, args.grid), (scatter, args.scatter), (collection_instance, args.others)):
+    for make, size in ((quad_grid, args.grid), (scatter, args.scatter), (collection_instance, args.others)):
         bpy.ops.wm.read_homefile(use_empty=True)
         obj, what = make(size)
         bpy.context.view_layer.update()

@@ -3,15 +3,18 @@
     .venv/bin/python -m pytest blender_tests/test_addon_bad_input.py -q
 """
 from addon_fixtures import *  # noqa: F401,F403  (first: it redirects Blender's user folder)
-from addon_fixtures import make_chair, select_only
+from addon_fixtures import ROOT, make_chair, select_only
 
-import math
+import sys
 import time
 import tracemalloc
 
 import bpy
 import numpy as np
 import pytest
+
+sys.path.insert(0, str(ROOT / "bench"))
+from bench_read import grid  # noqa: E402  (a million-face mesh in a fraction of a second)
 
 FAST = dict(n_points=1024, max_primitives=4, refine=False, symmetry=False, snap=False)
 
@@ -115,29 +118,8 @@ def test_corrupt_weights(tiny, tiny_model_dir, tmp_path):
     assert_refused([bpy.context.active_object], "model could not be loaded: .*corrupt")
 
 
-def grid_object(n, name="Terrain"):
-    """A wavy n x n quad grid ((n-1)^2 faces), built with foreach_set in a fraction of a second."""
-    u = np.linspace(-1.0, 1.0, n, dtype=np.float32)
-    x, y = np.meshgrid(u, u, indexing="ij")
-    z = 0.2 * np.sin(3 * math.pi * x) * np.cos(2 * math.pi * y)
-    co = np.stack([x, y, z], -1).reshape(-1, 3)
-    i = np.arange(n * n).reshape(n, n)
-    quads = np.stack([i[:-1, :-1], i[1:, :-1], i[1:, 1:], i[:-1, 1:]], -1).reshape(-1, 4)
-    mesh = bpy.data.meshes.new(name)
-    mesh.vertices.add(len(co))
-    mesh.vertices.foreach_set("co", co.ravel())
-    mesh.loops.add(quads.size)
-    mesh.loops.foreach_set("vertex_index", quads.ravel().astype(np.int32))
-    mesh.polygons.add(len(quads))
-    mesh.polygons.foreach_set("loop_start", np.arange(0, quads.size, 4, dtype=np.int32))
-    mesh.update(calc_edges=True)
-    obj = bpy.data.objects.new(name, mesh)
-    bpy.context.scene.collection.objects.link(obj)
-    return obj
-
-
 def test_million_faces_finish_with_bounded_memory(tiny):
-    obj = grid_object(1001)
+    obj = grid(1001, "Terrain")
     assert len(obj.data.polygons) == 1_000_000
     tracemalloc.start()
     start = time.perf_counter()
