@@ -29,7 +29,6 @@ import bpy
 REPO = Path(__file__).resolve().parents[1]
 OPERATOR_CLASS = "OBJECT_OT_primitive_anything_abstract"
 FORMATS = (".blend", ".json", ".glb", ".gltf")
-SURFACE_TYPES = {"MESH", "CURVE", "SURFACE", "FONT", "META"}
 OPTION_NAMES = {"n_points": "points"}  # operator property -> command-line option, where they differ
 
 # Blender's bpy module (not the Blender program) fails at exit while a script's classes are
@@ -98,19 +97,15 @@ def addon_package():
     return cls.__module__.rsplit(".blender", 1)[0]
 
 
-def shows_collection(obj):
-    """A collection instance (the add-on reads what it shows)."""
-    return obj.type == "EMPTY" and obj.instance_type == "COLLECTION" and obj.instance_collection is not None
-
-
-def pick_objects(scene, names):
+def pick_objects(scene, names, package):
     if names is None:
         return [o for o in scene.objects if o.type == "MESH" and "primitive_anything_kind" not in o]
     missing = [n for n in names if scene.objects.get(n) is None]
     if missing:
         raise RuntimeError(f"no object named {', '.join(missing)} in scene {scene.name!r}")
     objs = [scene.objects[n] for n in names]
-    flat = [f"{o.name} ({o.type.lower()})" for o in objs if o.type not in SURFACE_TYPES and not shows_collection(o)]
+    has_surface = importlib.import_module(f"{package}.blender.mesh_input").has_geometry_type  # the add-on's own rule
+    flat = [f"{o.name} ({o.type.lower()})" for o in objs if not has_surface(o)]
     if flat:
         raise RuntimeError(f"no surface to abstract in {', '.join(flat)}")
     return objs
@@ -204,7 +199,7 @@ def main(argv):
         kwargs = operator_kwargs(args)
         check_ranges(kwargs)
         context = bpy.context
-        objs = pick_objects(context.scene, args.objects)
+        objs = pick_objects(context.scene, args.objects, package)
         if not objs:
             raise RuntimeError("the scene has no mesh objects to abstract")
         collections = abstract(context, objs, kwargs)
