@@ -108,3 +108,19 @@ def test_import_turns_a_cli_file_like_blenders_importers_turn_its_source(clean_s
         np.testing.assert_allclose(placed[name], turned, atol=1e-5)
     for name in ("ply_y", "blender"):
         np.testing.assert_allclose(placed[name], tall.matrices()[0], atol=1e-5)
+
+
+def test_the_command_lines_glb_comes_into_blender_as_one_object_per_primitive(clean_scene, tmp_path):
+    io, prims = core("assembly_io"), core("primitives")
+    a = prims.Assembly([0, 1, 2, 0], [[0, 0, 1], [1, 0, 0], [0, 2, 0], [-1, -1, 0.5]],
+                       [[0.3, 0.0, 0.2], [0.0, 0.5, 0.0], [0.0, 0.0, 1.0], [1.2, -0.4, 0.1]],
+                       [[0.5, 0.2, 0.1], [0.3, 0.3, 1.0], [0.4, 0.2, 0.3], [0.1, 0.6, 0.2]])
+    path = tmp_path / "chair.glb"
+    io.export_mesh(path, a, up="Y")  # as the command line writes it
+    assert path.stat().st_size < 60_000  # three unit meshes (a 32-segment sphere the most), shared by the nodes
+    bpy.ops.import_scene.gltf(filepath=str(path))
+    imported = sorted((o for o in bpy.data.objects if o.type == "MESH"), key=lambda o: o.name)
+    assert [o.name for o in imported] == ["chair_00_cuboid", "chair_01_cylinder", "chair_02_ellipsoid", "chair_03_cuboid"]
+    bpy.context.view_layer.update()
+    np.testing.assert_allclose(world(imported), a.matrices(), atol=1e-5)  # Blender's importer turns it Z-up again
+    assert imported[0].data == imported[3].data

@@ -13,6 +13,7 @@ from scipy.spatial.transform import Rotation
 from primitive_anything_addon.core.assembly_io import (
     FORMAT,
     KIND_COLORS,
+    Z_UP_TO_Y_UP,
     AssemblyFormatError,
     assembly_to_trimesh,
     export_mesh,
@@ -21,7 +22,7 @@ from primitive_anything_addon.core.assembly_io import (
     to_dict,
     write_json,
 )
-from primitive_anything_addon.core.primitives import CUBOID, CYLINDER, ELLIPSOID, Assembly, euler_to_matrix
+from primitive_anything_addon.core.primitives import CUBOID, CYLINDER, ELLIPSOID, KINDS, Assembly, euler_to_matrix
 
 
 def chair():
@@ -254,6 +255,25 @@ def test_export_y_up_for_gltf(tmp_path):
     np.testing.assert_allclose(loaded.bounds, [[-1, 2, -2], [1, 8, 2]], atol=1e-5)  # (x, z, -y)
     export_mesh(path, a)  # default: coordinates untouched
     np.testing.assert_allclose(trimesh.load(path, force="mesh").bounds, [[-1, -2, 2], [1, 2, 8]], atol=1e-5)
+
+
+def test_glb_has_a_node_per_primitive_sharing_a_mesh_per_kind(tmp_path):
+    a = chair()
+    path = tmp_path / "chair.glb"
+    export_mesh(path, a, up="Y")
+    scene = trimesh.load(path, process=False)
+    nodes = sorted(scene.graph.nodes_geometry)
+    kinds = [KINDS[k] for k in a.kinds]
+    assert nodes == [f"chair_{i:02d}_{k}" for i, k in enumerate(kinds)]
+    assert sorted(scene.geometry) == sorted(set(kinds))
+    for node, M in zip(nodes, a.matrices()):
+        placed, _ = scene.graph[node]
+        np.testing.assert_allclose(placed, Z_UP_TO_Y_UP @ M @ Z_UP_TO_Y_UP.T, atol=1e-6)
+    many = Assembly(np.full(60, ELLIPSOID), np.arange(180).reshape(60, 3) * 0.1, np.zeros((60, 3)), np.full((60, 3), 0.05))
+    export_mesh(tmp_path / "many.glb", many)
+    export_mesh(tmp_path / "merged.ply", many)
+    assert (tmp_path / "many.glb").stat().st_size < 60_000  # 60 spheres: one sphere mesh and 60 nodes
+    assert (tmp_path / "merged.ply").stat().st_size > 20 * (tmp_path / "many.glb").stat().st_size
 
 
 def test_export_rejects_bad_requests(tmp_path):

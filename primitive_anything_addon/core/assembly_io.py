@@ -33,7 +33,10 @@ up_axis    model read it with; the primitives are in that file's own frame, so a
            turned the mesh: ``up_to_z_matrix(importer_up(source))`` (whatever up_axis was)
 
 Mesh export (trimesh, imported inside the functions) writes .glb, .obj or .ply with one
-vertex colour per kind.  Coordinates are written as they are (Z up, Blender's frame) unless
+vertex colour per kind.  A .glb keeps the primitives editable: one node per primitive,
+named ``<name>_<index>_<kind>`` as in Blender, whose transform is the primitive's and whose
+mesh is its kind's unit shape, stored once for all nodes of that kind (kilobytes for any
+count); .obj and .ply hold one merged mesh.  Coordinates are written as they are (Z up, Blender's frame) unless
 ``up="Y"`` asks for glTF's Y-up convention: (x, y, z) -> (x, z, -y), the mapping Blender's
 own glTF exporter applies.
 """
@@ -286,12 +289,39 @@ def assembly_to_trimesh(assembly: Assembly, sections=SECTIONS):
     )
 
 
-def export_mesh(path, assembly: Assembly, up=None, sections=SECTIONS):
-    """Write the assembly as a coloured triangle mesh: .glb, .obj or .ply by suffix.
+def assembly_to_scene(assembly: Assembly, sections=SECTIONS, name="primitive", axes=None):
+    """A trimesh.Scene of one node per primitive (``<name>_<index>_<kind>``), each placing its
+    kind's unit mesh (filling [-1, 1]^3, kind-coloured, shared by every node of the kind) by
+    the primitive's matrix.
+
+    axes : None, or a 4x4 rotation into the file's axes (Z_UP_TO_Y_UP for glTF), applied to
+        the meshes and, conjugated, to the nodes, as Blender's glTF exporter does; its importer
+        then gives back each primitive's own matrix and Blender's unit shape.
+    """
+    import trimesh
+
+    templates = _templates(sections)
+    R = np.eye(4) if axes is None else np.asarray(axes, dtype=np.float64)
+    scene = trimesh.Scene()
+    for kind in sorted(set(int(k) for k in assembly.kinds)):
+        v, f = templates[kind]
+        colours = np.tile(KIND_COLORS[KINDS[kind]], (len(v), 1)).astype(np.uint8)
+        scene.geometry[KINDS[kind]] = trimesh.Trimesh(v @ R[:3, :3].T, f, vertex_colors=colours, process=False)
+    for i, (kind, M) in enumerate(zip(assembly.kinds, assembly.matrices())):
+        kind_name = KINDS[int(kind)]
+        scene.graph.update(frame_from=scene.graph.base_frame, frame_to=f"{name}_{i:02d}_{kind_name}",
+                           matrix=R @ M @ R.T, geometry=kind_name)
+    return scene
+
+
+def export_mesh(path, assembly: Assembly, up=None, sections=SECTIONS, name=None):
+    """Write the assembly as coloured triangles: .glb (a node per primitive), .obj or .ply
+    (one merged mesh) by suffix.
 
     path : str or Path
     up : None or "Z" to write coordinates unchanged; "Y" to convert Blender's Z-up to
          glTF's Y-up, (x, y, z) -> (x, z, -y)
+    name : the glTF nodes' first part (default: the file's stem)
     Raises ValueError for an unknown suffix, an unknown ``up`` or an empty assembly.
     """
     suffix = Path(path).suffix.lower()
@@ -301,6 +331,10 @@ def export_mesh(path, assembly: Assembly, up=None, sections=SECTIONS):
         raise ValueError(f"up must be None, 'Z' or 'Y', got {up!r}")
     if len(assembly) == 0:
         raise ValueError("the assembly is empty: nothing to export")
+    if suffix == ".glb":
+        scene = assembly_to_scene(assembly, sections, name or Path(path).stem, Z_UP_TO_Y_UP if up == "Y" else None)
+        scene.export(str(path), file_type="glb")
+        return
     mesh = assembly_to_trimesh(assembly, sections)
     if up == "Y":
         mesh.apply_transform(Z_UP_TO_Y_UP)
