@@ -111,6 +111,7 @@ def test_import_turns_a_cli_file_like_blenders_importers_turn_its_source(clean_s
 
 
 def test_the_command_lines_glb_comes_into_blender_as_one_object_per_primitive(clean_scene, tmp_path):
+    pytest.importorskip("trimesh")  # the command line's writer; Blender itself ships no trimesh
     io, prims = core("assembly_io"), core("primitives")
     a = prims.Assembly([0, 1, 2, 0], [[0, 0, 1], [1, 0, 0], [0, 2, 0], [-1, -1, 0.5]],
                        [[0.3, 0.0, 0.2], [0.0, 0.5, 0.0], [0.0, 0.0, 1.0], [1.2, -0.4, 0.1]],
