@@ -125,3 +125,10 @@ def test_the_command_lines_glb_comes_into_blender_as_one_object_per_primitive(cl
     bpy.context.view_layer.update()
     np.testing.assert_allclose(world(imported), a.matrices(), atol=1e-5)  # Blender's importer turns it Z-up again
     assert imported[0].data == imported[3].data
+    # the nodes' extras come in as the add-on's own marks: primitives it exports and never abstracts
+    assert [(o[KIND_PROP], o[INDEX_PROP]) for o in imported] == [
+        ("cuboid", 0), ("cylinder", 1), ("ellipsoid", 2), ("cuboid", 3)]
+    export(imported, tmp_path / "back.json")
+    back, _ = io.read_json(tmp_path / "back.json")
+    np.testing.assert_allclose(back.matrices(), a.matrices(), atol=1e-5)
+    np.testing.assert_array_equal(back.kinds, a.kinds)

@@ -269,6 +269,10 @@ def test_glb_has_a_node_per_primitive_sharing_a_mesh_per_kind(tmp_path):
     for node, M in zip(nodes, a.matrices()):
         placed, _ = scene.graph[node]
         np.testing.assert_allclose(placed, Z_UP_TO_Y_UP @ M @ Z_UP_TO_Y_UP.T, atol=1e-6)
+    raw = path.read_bytes()
+    nodes = json.loads(raw[20 : 20 + int.from_bytes(raw[12:16], "little")])["nodes"]
+    assert [n["extras"] for n in nodes] == [{"primitive_anything_kind": k, "primitive_anything_index": i}
+                                            for i, k in enumerate(kinds)]
     many = Assembly(np.full(60, ELLIPSOID), np.arange(180).reshape(60, 3) * 0.1, np.zeros((60, 3)), np.full((60, 3), 0.05))
     export_mesh(tmp_path / "many.glb", many)
     export_mesh(tmp_path / "merged.ply", many)

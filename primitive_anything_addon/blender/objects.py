@@ -12,8 +12,8 @@ import bmesh
 import bpy
 import numpy as np
 
-KIND_PROP = "primitive_anything_kind"  # on each primitive object: "cuboid" / "cylinder" / "ellipsoid"
-INDEX_PROP = "primitive_anything_index"
+from ..core.assembly_io import INDEX_PROP, KIND_PROP  # on each primitive: its kind ("cuboid"...) and index
+
 SOURCE_PROP = "primitive_anything_source"  # on each result collection: the source object's name
 SOURCE_OBJECT_PROP = "primitive_anything_source_object"  # and the object itself (survives a rename)
 SETTINGS_PROP = "primitive_anything_settings"  # on each result collection: JSON of the settings used

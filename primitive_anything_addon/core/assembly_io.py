@@ -57,6 +57,9 @@ PRIMITIVE_KEYS = ("kind", "translation", "rotation", "scale", "matrix")
 MATRIX_TOLERANCE = 1e-6  # allowed disagreement, relative to the matrix's largest entry
 MESH_FORMATS = (".glb", ".obj", ".ply")
 SECTIONS = 32  # Blender's default cylinder vertices and UV-sphere segments
+# The custom properties that mark a Blender object as a primitive (blender/objects.py); a GLB
+# node carries them as extras, which Blender's glTF importer turns into custom properties.
+KIND_PROP, INDEX_PROP = "primitive_anything_kind", "primitive_anything_index"
 KIND_COLORS = {  # RGBA, uint8: muted and distinguishable
     "cuboid": (90, 140, 200, 255),
     "cylinder": (230, 150, 60, 255),
@@ -294,6 +297,9 @@ def assembly_to_scene(assembly: Assembly, sections=SECTIONS, name="primitive", a
     kind's unit mesh (filling [-1, 1]^3, kind-coloured, shared by every node of the kind) by
     the primitive's matrix.
 
+    Each node's extras name its kind and index, so that Blender's importer makes objects that
+    the add-on knows as primitives (Export, and never abstracted again).
+
     axes : None, or a 4x4 rotation into the file's axes (Z_UP_TO_Y_UP for glTF), applied to
         the meshes and, conjugated, to the nodes, as Blender's glTF exporter does; its importer
         then gives back each primitive's own matrix and Blender's unit shape.
@@ -310,7 +316,7 @@ def assembly_to_scene(assembly: Assembly, sections=SECTIONS, name="primitive", a
     for i, (kind, M) in enumerate(zip(assembly.kinds, assembly.matrices())):
         kind_name = KINDS[int(kind)]
         scene.graph.update(frame_from=scene.graph.base_frame, frame_to=f"{name}_{i:02d}_{kind_name}",
-                           matrix=R @ M @ R.T, geometry=kind_name)
+                           matrix=R @ M @ R.T, geometry=kind_name, metadata={KIND_PROP: kind_name, INDEX_PROP: i})
     return scene
 
 
