@@ -63,7 +63,7 @@ def _instanced_parts(obj, depsgraph):
     Blender lists instances only while it walks the depsgraph's object_instances (every
     object in the view layer), so this runs only for objects that can make any.
     """
-    meshes, matrices = {}, {}
+    copies = {}  # key -> (co, tris, [world matrix of each copy])
     for inst in depsgraph.object_instances:
         if not inst.is_instance or inst.parent is None or inst.parent.original != obj:
             continue
@@ -72,11 +72,10 @@ def _instanced_parts(obj, depsgraph):
             continue  # an earlier result made beside a source inside the collection is not its shape
         # copies of one mesh share its evaluated data; a curve's mesh depends on its object
         key = part.data.as_pointer() if part.type == "MESH" else ("object", part.as_pointer())
-        if key not in meshes:
-            meshes[key] = _evaluated_triangles(part)
-            matrices[key] = []
-        matrices[key].append(np.array(inst.matrix_world, dtype=np.float64))
-    return [(*meshes[k], np.array(matrices[k])) for k in meshes if len(meshes[k][1])]
+        if key not in copies:
+            copies[key] = (*_evaluated_triangles(part), [])
+        copies[key][2].append(np.array(inst.matrix_world, dtype=np.float64))
+    return [(co, tris, np.array(Ms)) for co, tris, Ms in copies.values() if len(tris)]
 
 
 def _may_instance(obj, evaluated):
@@ -109,16 +108,13 @@ def world_geometry(obj, depsgraph, seed=0, max_triangles=MAX_TRIANGLES):
         keep = np.sort(np.random.default_rng(seed).choice(total, size=max_triangles, replace=False))
     vertices, faces, start, offset = [], [], 0, 0
     for co, tris, Ms in parts:
-        count = len(tris) * len(Ms)
-        if keep is None:
-            picked = None
-        else:  # this part's share of the seeded uniform subset of all triangles
+        count, picked = len(tris) * len(Ms), None
+        if keep is not None:  # this part's share of the seeded uniform subset of all triangles
             lo, hi = np.searchsorted(keep, [start, start + count])
             picked = keep[lo:hi] - start
-            if len(picked) == 0:
-                start += count
-                continue
         start += count
+        if picked is not None and len(picked) == 0:
+            continue
         world, part_faces = _place(co, tris, Ms, picked)
         vertices.append(world)
         faces.append(part_faces + offset)
