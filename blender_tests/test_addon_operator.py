@@ -147,6 +147,23 @@ def test_name_prefix(tiny):
     assert not any(o.name.startswith("blk_") for o in bpy.data.objects)
 
 
+def test_a_source_with_the_longest_name_keeps_each_primitive_s_index_and_kind(tiny):
+    # Blender cuts names at 63 bytes before 5.0 (255 since): the source's part gives way, at a
+    # whole character, so that the names stay distinct without .001 and end as they always do
+    limit = importlib.import_module(f"{MODULE}.blender.objects").name_bytes()
+    source = make_chair("Stuhl_" + "ä" * ((limit - 6) // 2))
+    assert len(source.name.encode()) >= limit - 1
+    for prefix in ("", "blk_", "blk_"):  # the second blk_ run replaces the first and settles the names
+        run_abstract([source], name_prefix=prefix, max_primitives=12)
+        coll, prims = primitives_of(source.name)
+        assert coll.name == source.name
+        for i, obj in enumerate(prims):
+            tail = f"_{i:02d}_{obj[KIND_PROP]}"
+            assert obj.name.endswith(tail) and obj.name.startswith(prefix + "Stuhl_ä"), obj.name
+            assert len(obj.name.encode()) <= limit and obj.data.name == obj.name
+    assert len(bpy.data.objects) == 1 + len(prims)
+
+
 def test_rerun_replaces_the_previous_result(tiny):
     bpy.ops.mesh.primitive_monkey_add()
     suzanne = bpy.context.active_object

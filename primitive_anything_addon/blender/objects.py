@@ -98,8 +98,18 @@ def primitive_colors(kinds, per_primitive):
     return [(*colorsys.hsv_to_rgb((0.07 + i * golden) % 1.0, 0.65, 0.85), 1.0) for i in range(len(kinds))]
 
 
+def name_bytes():
+    """How long a datablock name may be, in UTF-8 bytes: 63 before Blender 5.0, 255 since."""
+    return 63 if bpy.app.version < (5, 0, 0) else 255
+
+
 def primitive_name(source_name, index, kind, prefix=""):
-    return f"{prefix}{source_name}_{index:02d}_{kind_names()[kind]}"
+    """<prefix><source>_<index>_<kind>, the head shortened (at a character) so that the tail
+    always fits: Blender cuts a long name at its end, which would leave every primitive of a
+    long-named source the same name, told apart only by .001, .002..."""
+    tail = f"_{index:02d}_{kind_names()[kind]}"
+    head = f"{prefix}{source_name}".encode()[:name_bytes() - len(tail.encode())]
+    return head.decode("utf-8", "ignore") + tail
 
 
 def can_parent(source):
