@@ -79,6 +79,33 @@ def check_gltf_compression(path):
                            f"export it without compression, abstract it in Blender (its glTF importer decodes it){also}")
 
 
+def check_format(path):
+    """One line naming what to do with a file this command does not read (trimesh would say
+    "file_type 'fbx' not supported", or ask for a module, and a .blend wants Blender)."""
+    ext = os.path.splitext(path)[1].lower()
+    if ext in EXTENSIONS:
+        return
+    if ext == ".blend":
+        raise CliError("a .blend file is read by Blender: run scripts/batch_abstract.py on it "
+                       '(docs/blender.md, "Headless"); this command reads OBJ, PLY, STL, OFF, GLB and glTF')
+    if not ext:
+        raise CliError("no file extension, so no known format: name it .obj, .ply, .stl, .off, .glb or .gltf")
+    raise CliError(f"{ext[1:].upper()} files are not read here: export the mesh as OBJ, PLY, STL, OFF, "
+                   "GLB or glTF, or import it into Blender and use the add-on")
+
+
+def _point_count(path):
+    """Vertices in a file that holds no faces (force="mesh" drops a point cloud's points)."""
+    import trimesh
+
+    try:
+        loaded = trimesh.load(path, process=False)
+    except Exception:
+        return 0
+    parts = loaded.geometry.values() if isinstance(loaded, trimesh.Scene) else [loaded]
+    return sum(len(getattr(g, "vertices", ())) for g in parts)
+
+
 def load_mesh(path):
     """(vertices, faces) of a mesh file, scenes flattened with their node transforms."""
     import trimesh
@@ -87,6 +114,7 @@ def load_mesh(path):
         raise CliError("file not found")
     if os.path.getsize(path) > MAX_FILE_BYTES:
         raise CliError("file is larger than 2 GB")
+    check_format(path)
     if path.lower().endswith((".glb", ".gltf")):
         check_gltf_compression(path)
     try:
@@ -96,6 +124,10 @@ def load_mesh(path):
         detail = str(exc).splitlines()[0] if str(exc) else "unknown error"
         raise CliError(f"not a readable {kind} file ({type(exc).__name__}: {detail})") from None
     if not hasattr(mesh, "faces") or len(getattr(mesh, "faces", [])) == 0:
+        points = _point_count(path)
+        if points >= 3:  # a scan's PLY, or an OBJ of lines: the model needs a surface to sample
+            raise CliError(f"the file holds {points} points but no faces (a point cloud or lines); "
+                           "primitives need a surface: mesh it first, e.g. by Poisson reconstruction")
         raise CliError("the file holds no triangles")
     return np.asarray(mesh.vertices, dtype=np.float64), np.asarray(mesh.faces, dtype=np.int64)
 

@@ -135,6 +135,26 @@ def test_bad_input_one_line_error(meshes, tiny_weights, tmp_path, name, message)
     assert not (tmp_path / "x.json").exists()
 
 
+@pytest.mark.parametrize("name, message", [
+    ("chair.fbx", "FBX files are not read here: export the mesh as OBJ"),
+    ("scene.blend", "scripts/batch_abstract.py"),
+    ("chair", "no file extension"),
+])
+def test_a_format_it_does_not_read_says_what_to_do(tiny_weights, tmp_path, name, message):
+    path = tmp_path / name
+    path.write_bytes(b"Kaydara FBX Binary  \x00")  # the contents are never read
+    r = run_cli([str(path), "-o", str(tmp_path / "x.json")], tiny_weights)
+    lines = r.stderr.strip().splitlines()
+    assert r.returncode != 0 and len(lines) == 1 and message in lines[0], r.stderr
+
+
+def test_a_point_cloud_is_told_apart_from_an_empty_file(tiny_weights, tmp_path):
+    trimesh.PointCloud(np.random.default_rng(0).random((200, 3))).export(tmp_path / "scan.ply")
+    r = run_cli([str(tmp_path / "scan.ply"), "-o", str(tmp_path / "x.json")], tiny_weights)
+    lines = r.stderr.strip().splitlines()
+    assert r.returncode != 0 and len(lines) == 1 and "200 points but no faces" in lines[0], r.stderr
+
+
 def test_huge_mesh_finishes(tmp_path, tiny_weights):
     grid = trimesh.creation.icosphere(subdivisions=8)  # 1.3M faces
     grid.export(tmp_path / "huge.ply")
