@@ -5,9 +5,10 @@ step changes the answer, without the step and with it.
     .venv/bin/python scripts/render_step.py solidify     # -> docs/images/solidify.png
     .venv/bin/python scripts/render_step.py rows         # -> docs/images/rows.png
     .venv/bin/python scripts/render_step.py volume       # -> docs/images/volume.png
+    .venv/bin/python scripts/render_step.py shell        # -> docs/images/shell.png
 
 Synthetic objects (tuning or test seeds, never trained on) come with their truth; real meshes (evaluation only,
-from ../shared/meshes) without.
+from ../shared/meshes) and the shapes made here (a cone, a pyramid) without.
 """
 from __future__ import annotations
 
@@ -32,12 +33,28 @@ STEPS = {
     "solidify": ("SOLIDIFY", ("chair_blockmesh_modern", 10_700_034, 10_700_030)),  # an armchair, a robot, a drum kit
     "rows": ("ROWS", (10_500_161, 10_500_175)),  # open stairs, a train (test objects)
     "volume": ("VOLUME", ("table_blockmesh_square", "chair_lowpoly_01")),  # real meshes: a table, a chair
+    "shell": ("SHELL", ("cone", "pyramid")),  # sloped faces, made here
 }
+OFF = {"SHELL": None}  # a flag's value with its step off (the others are booleans)
+ON = {flag: getattr(pp, flag) for flag, _ in STEPS.values()}
+
+
+def made_here(name):
+    """A shape none of the inputs has: a cone (radius 0.5, height 1) or a square pyramid, Z-up."""
+    import trimesh
+
+    if name == "cone":
+        mesh = trimesh.creation.cone(0.5, 1.0, sections=48)
+    else:
+        mesh = trimesh.convex.convex_hull([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0], [0, 0, 1.4]])
+    return name, np.asarray(mesh.vertices), np.asarray(mesh.faces), None
 SIZE = 220
 
 
 def load(item):
     """-> (name, vertices, faces, truth Assembly or None)"""
+    if item in ("cone", "pyramid"):
+        return made_here(item)
     if isinstance(item, str):
         return next(x for x in mesh_inputs(MESHES) if x[0] == item)
     return next(synthetic_inputs(1, item))
@@ -55,7 +72,7 @@ def main(argv=None):
         if truth is not None:
             panels.append(render_assembly(truth.transformed(M), size=SIZE))
         for on in (False, True):
-            setattr(pp, flag, on)
+            setattr(pp, flag, ON[flag] if on else OFF.get(flag, False))
             a = pipeline.abstract_mesh(v, f, pipeline.Settings(), model).normalized
             panels.append(render_assembly(a, size=SIZE))
             print(name, "with" if on else "without", f"{step}: {len(a)} primitives",
@@ -63,7 +80,7 @@ def main(argv=None):
         if truth is None:  # the truth's column left blank, so the rows line up
             panels.insert(1, np.ones_like(panels[0]))
         rows.append(side_by_side(panels))
-    setattr(pp, flag, True)
+    setattr(pp, flag, ON[flag])
     out = os.path.join(ROOT, "docs", "images", f"{step}.png")
     write_png(out, np.concatenate(rows, axis=0))
     print(out)

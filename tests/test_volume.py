@@ -3,8 +3,8 @@ import numpy as np
 import pytest
 
 from primitive_anything_addon.core import postprocess as pp
-from primitive_anything_addon.core.pipeline import Settings, postprocess_stage
-from primitive_anything_addon.core.primitives import Assembly
+from primitive_anything_addon.core.pipeline import Settings, input_samples, postprocess_stage
+from primitive_anything_addon.core.primitives import Assembly, matrix_to_euler
 from primitive_anything_addon.core.refine import subsample
 from primitive_anything_addon.core.sampling import sample_union_surface
 from primitive_anything_addon.core.fit import nearest
@@ -93,7 +93,8 @@ def test_the_air_past_a_wings_edges_stays_outside():
 
 def test_the_choice_pays_for_the_volume_each_answer_misses(monkeypatch):
     """An ellipsoid decoded as a hollow box of plates: every answer weighed, the one kept whole
-    included, pays VOLUME_WEIGHT for the share of the input's volume it misses or adds."""
+    included, pays VOLUME_WEIGHT for the share of the input's volume it misses or adds, and a
+    shell, beside an answer that is solid, SHELL_PENALTY on top."""
     ball = Assembly([2], [[0, 0, 0]], [[0, 0, 0]], [[0.7, 0.5, 0.4]])
     points, normals = cloud(ball, 4096)
     decoded = shell(Assembly([0], [[0, 0, 0]], [[0, 0, 0]], [[0.6, 0.42, 0.33]]))
@@ -105,10 +106,30 @@ def test_the_choice_pays_for_the_volume_each_answer_misses(monkeypatch):
         worth[on] = details["worth"]
     solid = Solid(*subsample(points, normals, 0))
     assert {"decoded", "scratch", "whole"} <= set(worth[True])
-    for source, option in details["options"].items():
-        missed = pp.VOLUME_WEIGHT * (1 - solid.iou(option))
+    fills = {source: solid.iou(option) for source, option in details["options"].items()}
+    assert max(fills.values()) >= pp.SHELL[1]
+    for source, fill in fills.items():
+        missed = pp.VOLUME_WEIGHT * (1 - fill) + (pp.SHELL_PENALTY if fill < pp.SHELL[0] else 0.0)
         assert worth[True][source] - worth[False][source] == pytest.approx(missed, abs=1e-12)
-    assert worth[True]["decoded"] - worth[False]["decoded"] > 0.01  # the shell misses most of it
+    assert fills["decoded"] < pp.SHELL[0]  # the shell misses most of it, and pays the veto
+    assert worth[True]["decoded"] - worth[False]["decoded"] > pp.SHELL_PENALTY
+
+
+class _Fills:
+    """A stand-in for Solid whose answers fill what they say."""
+
+    def iou(self, fill):
+        return fill
+
+
+@pytest.mark.parametrize("best, fill, vetoed", [(0.6, 0.1, True), (0.6, 0.3, False), (0.4, 0.1, False)])
+def test_a_shell_loses_to_a_solid_answer_and_only_to_one(monkeypatch, best, fill, vetoed):
+    """The veto needs an answer that fills SHELL[1] of the inside: where none does (thin walls
+    thinner than the samples read, a soup wound both ways) the volume's weight alone speaks."""
+    hollow = pp._hollow_price(_Fills(), best)
+    assert hollow(fill) == hollow(fill=fill) == pp.VOLUME_WEIGHT * (1 - fill) + (pp.SHELL_PENALTY if vetoed else 0.0)
+    monkeypatch.setattr(pp, "SHELL", None)
+    assert pp._hollow_price(_Fills(), best)(fill) == pp.VOLUME_WEIGHT * (1 - fill)
 
 
 def test_a_box_over_sparse_teeth_is_not_a_blockout_of_them(monkeypatch):
@@ -121,3 +142,35 @@ def test_a_box_over_sparse_teeth_is_not_a_blockout_of_them(monkeypatch):
         monkeypatch.setattr(pp, "VOLUME", on)
         counts[on] = len(postprocess_stage(truth.copy(), points, normals, Settings(detail=0.0), {}))
     assert counts[False] == 1 and counts[True] == len(truth)
+
+
+def pyramid_plates(thickness=0.02):
+    """A square pyramid's mesh, and a thin box under each of its faces: the plates a decoder
+    and completion lay on sloped faces, whose surface no stack of solids follows as closely."""
+    v = np.array([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0], [0, 0, 1.4]], float)
+    f = np.array([[0, 1, 4], [1, 2, 4], [2, 3, 4], [3, 0, 4], [0, 2, 1], [0, 3, 2]])
+    kinds, t, r, s = [], [], [], []
+    for face in f[:5]:
+        a, b, c = v[face]
+        x = (b - a) / np.linalg.norm(b - a)
+        n = np.cross(b - a, c - a)
+        n /= np.linalg.norm(n)
+        y = np.cross(n, x)
+        u, w = (v[face] - a) @ x, (v[face] - a) @ y
+        kinds.append(0), r.append(matrix_to_euler(np.stack([x, y, n], 1)))
+        t.append(a + x * (u.min() + u.max()) / 2 + y * (w.min() + w.max()) / 2 - n * thickness / 2)
+        s.append([(u.max() - u.min()) / 2, (w.max() - w.min()) / 2, thickness / 2])
+    return v, f, Assembly(kinds, t, r, s)
+
+
+def test_a_pyramid_is_blocked_out_solid_not_as_the_plates_that_fit_its_faces():
+    v, f, plates = pyramid_plates()
+    settings = Settings(n_points=2048)
+    points, normals, M = input_samples(v, f, settings)
+    details = {}
+    kept = postprocess_stage(plates.transformed(M), points, normals, settings, {}, details)
+    solid = Solid(*subsample(points, normals, 0))
+    worth, fills = details["worth"], {k: solid.iou(o) for k, o in details["options"].items()}
+    assert fills["decoded"] < pp.SHELL[0] and fills["completed"] < pp.SHELL[0]  # shells ...
+    assert worth["completed"] - pp.SHELL_PENALTY < worth[details["source"]]  # ... that would have won
+    assert details["source"] != "completed" and solid.iou(kept) >= pp.SHELL[1]  # a ziggurat of solids

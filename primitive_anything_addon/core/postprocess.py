@@ -36,7 +36,9 @@
    volume: with ``VOLUME_WEIGHT`` * (1 - volume IoU) (volume.py) added to every worth, the
    best other answer is finished the same way and takes the kept one's place if it is
    worth less (a blockout against a shell of plates that follows a rounded surface more
-   closely; only finished, since the panel answer's plates are a shell until solidified);
+   closely; only finished, since the panel answer's plates are a shell until solidified).
+   An answer that fills less than ``SHELL[0]`` of the inside loses outright to one that
+   fills ``SHELL[1]`` (plates on a cone's or a pyramid's slopes);
 8. last, the decoder's own parts, refined with no pruning or merging (``WHOLE``; when a plane
    is used, only if they are already in mirror pairs), compete with that choice at
    ``whole_cost`` per primitive, less than ``cost``: when the decoder is right its parts are
@@ -82,6 +84,12 @@ ROWS = True  # primitives in a row of equal ones (rows.py) pay ``whole_cost`` in
 VOLUME = True  # the choice between answers also weighs the input's volume each one misses or adds
 # ... this much, as 1 - volume IoU (volume.py): a shell of plates over a rounded shape is not a blockout
 VOLUME_WEIGHT = 0.04  # 0.02 while the inside was read from the nearest normal (docs/experiments.md)
+# A shell is not a blockout: an answer that fills less than SHELL[0] of the input's inside loses
+# to any that fills at least SHELL[1] of it (plates leaning on a cone or a pyramid, whose
+# surface they follow better than any stack of solids can).  Where no answer fills SHELL[1]
+# (thin walls, soups whose inside cannot be read) only VOLUME_WEIGHT speaks.  None: off.
+SHELL = (0.2, 0.5)
+SHELL_PENALTY = 1.0  # more than any answer's worth: the veto as a price
 WHOLE = True  # let the decoded parts, kept whole, compete last at ``whole_cost`` (step 8; with completion)
 
 
@@ -200,9 +208,11 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
     # then takes its place if it is worth less finished too.
     volume_on = VOLUME and VOLUME_WEIGHT and len(options) > 1 and few_normals is not None and len(few)
     solid = Solid(few, few_normals, seed) if volume_on else None
-    hollow = (lambda o: VOLUME_WEIGHT * (1.0 - solid.iou(o))) if solid else (lambda o: 0.0)
+    hollow = lambda o: 0.0  # noqa: E731
     if solid is not None:  # finish() reads ``worth``, the surface's part of it
-        full = [w + hollow(a if i == pick else o) for i, (w, o) in enumerate(zip(worth, options))]
+        fills = [solid.iou(a if i == pick else o) for i, o in enumerate(options)]
+        hollow = _hollow_price(solid, max(fills))
+        full = [w + hollow(fill=f) for w, f in zip(worth, fills)]
         rival = min((i for i in range(len(options)) if i != pick), key=lambda i: full[i], default=None)
         if rival is not None and full[rival] < full[pick]:
             b, s, w, b_done = finish(rival)
@@ -231,6 +241,18 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
             **{key: 0 if source == "whole" else n for key, n in done.items()},
             "worth": dict(zip(sources, worth)), "options": dict(zip(sources, options))}
     return a, info
+
+
+def _hollow_price(solid, best_fill):
+    """What an answer pays for the input's volume it misses or adds: hollow(assembly) or
+    hollow(fill=its volume IoU).  best_fill: the most any answer fills (SHELL's condition)."""
+    veto = SHELL is not None and best_fill >= SHELL[1]
+
+    def hollow(o=None, fill=None):
+        fill = solid.iou(o) if fill is None else fill
+        return VOLUME_WEIGHT * (1.0 - fill) + (SHELL_PENALTY if veto and fill < SHELL[0] else 0.0)
+
+    return hollow
 
 
 def from_boards(points, normals, plane=None, *, strength=1.0, seed=0, prune=True, merge=True,
