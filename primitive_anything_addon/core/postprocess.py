@@ -47,6 +47,8 @@
    is wrong its misplaced parts fit worse than what refinement builds, and lose.
    (Given the true parts as its decoded answer, the pipeline keeps the count within 30% of
    the truth on 66% of the tuning objects with this step and on 48% without it.)
+9. ``collapse_duplicates`` (overlap.py): two primitives that are one solid become one (a mirror
+   pair that a change of kind made the same disc, which no pruning can halve).
 """
 from __future__ import annotations
 
@@ -60,6 +62,7 @@ from .complete import complete as complete_assembly
 from .fit import score, score_and_gap
 from .fuse import fuse
 from .kinds import switch_kinds
+from .overlap import collapse_duplicates
 from .price import surcharge, unit
 from .primitives import Assembly
 from .refine import PRIMITIVE_COST, starting_point, subsample
@@ -236,6 +239,9 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
         worth.append(s + row_cost * strength * len(whole) + hollow(whole) + FARTHEST_WEIGHT * far)
         if worth[-1] < worth[pick]:
             a, after, source = whole, s, "whole"
+    a, collapsed = collapse_duplicates(a, plane, seed)
+    if collapsed:  # the union is the same, so is its fit (to within SAME)
+        after = score(a, points, seed) if measure else after
     info = {"mirror": None if plane is None else plane.to_dict(), "score": (before, after),
             "primitives": (len(assembly), len(a)), "completed": len(a) - len(options[0]), "source": source,
             **{key: 0 if source == "whole" else n for key, n in done.items()},

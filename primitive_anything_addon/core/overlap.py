@@ -1,0 +1,69 @@
+"""Two primitives that are one solid: keep one.
+
+The searches after decoding move, prune and merge primitives one at a time, or a mirror pair at
+a time.  A pair can end up as the same solid twice: a square box across the mirror plane, turned
+a little, is paired with its image, and a change of kind then makes both the same round
+cylinder (a torus's disc).  Its members cannot be pruned one by one (that would break the
+symmetry) nor together (that uncovers the part), so the answer keeps a primitive that adds
+nothing, and an artist finds a second object under the first.  Here such a pair becomes one
+primitive on the plane; without a plane, the later of two equal primitives goes.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .primitives import Assembly, exact_bounds, inside_canonical
+from .symmetry import mirror_partners, onto_plane
+
+SAME = 0.9  # one solid: each primitive holds this share of the other's volume
+PROBES = 1024  # random points in a primitive's volume, to measure that share
+NEAR = 0.1  # ... measured only where the two bounding boxes agree within this share of their size
+
+
+def _inside_points(a: Assembly, i, rng):
+    q = rng.uniform(-1.0, 1.0, size=(2 * PROBES, 3))
+    q = q[inside_canonical(q, a.kinds[i])][:PROBES]
+    M = a.matrices()[i]
+    return q @ M[:3, :3].T + M[:3, 3]
+
+
+def same_solid(a: Assembly, b: Assembly, rng) -> bool:
+    """Whether single primitives a and b hold SAME of each other's volume."""
+    return bool(b.contains(_inside_points(a, 0, rng))[:, 0].mean() >= SAME
+                and a.contains(_inside_points(b, 0, rng))[:, 0].mean() >= SAME)
+
+
+def collapse_duplicates(a: Assembly, plane=None, seed=0):
+    """``a`` with every primitive that is the same solid as another removed (with ``plane``, a
+    mirror pair that is one solid becomes one primitive centred on the plane).
+
+    -> (assembly, primitives removed).  The same assembly object when there is nothing to do.
+    """
+    n = len(a)
+    if n < 2:
+        return a, 0
+    lo, hi = exact_bounds(a)
+    size = (hi - lo).max(1)
+    rng = np.random.default_rng([seed, 0xD0B1])
+    partner = mirror_partners(a, plane) if plane is not None else None
+    out, gone = a.copy(), set()
+    for i in range(n):
+        for j in range(i + 1, n):
+            if i in gone or j in gone or a.kinds[i] != a.kinds[j]:
+                continue
+            near = NEAR * max(size[i], size[j])
+            if np.abs(lo[i] - lo[j]).max() > near or np.abs(hi[i] - hi[j]).max() > near:
+                continue
+            one, other = a.subset([i]), a.subset([j])
+            if not same_solid(one, other, rng):
+                continue
+            if partner is None or (partner[i] == i and partner[j] == j):
+                gone.add(j)
+            elif partner[i] == j:
+                centred = onto_plane(one, plane)[0]
+                if same_solid(centred, one, rng) and same_solid(centred, other, rng):
+                    out.translation[i], out.rotation[i], out.scale[i] = centred.translation[0], centred.rotation[0], centred.scale[0]
+                    gone.add(j)
+    if not gone:
+        return a, 0
+    return out.subset([k for k in range(n) if k not in gone]), len(gone)
