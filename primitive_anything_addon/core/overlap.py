@@ -20,17 +20,18 @@ PROBES = 1024  # random points in a primitive's volume, to measure that share
 NEAR = 0.1  # ... measured only where the two bounding boxes agree within this share of their size
 
 
-def _inside_points(a: Assembly, i, rng):
+def _inside_points(one: Assembly, rng):
+    """Random points in a single primitive's volume (rejection from its canonical cube)."""
     q = rng.uniform(-1.0, 1.0, size=(2 * PROBES, 3))
-    q = q[inside_canonical(q, a.kinds[i])][:PROBES]
-    M = a.matrices()[i]
+    q = q[inside_canonical(q, one.kinds[0])][:PROBES]
+    M = one.matrices()[0]
     return q @ M[:3, :3].T + M[:3, 3]
 
 
 def same_solid(a: Assembly, b: Assembly, rng) -> bool:
     """Whether single primitives a and b hold SAME of each other's volume."""
-    return bool(b.contains(_inside_points(a, 0, rng))[:, 0].mean() >= SAME
-                and a.contains(_inside_points(b, 0, rng))[:, 0].mean() >= SAME)
+    return bool(b.contains(_inside_points(a, rng))[:, 0].mean() >= SAME
+                and a.contains(_inside_points(b, rng))[:, 0].mean() >= SAME)
 
 
 def collapse_duplicates(a: Assembly, plane=None, seed=0):
