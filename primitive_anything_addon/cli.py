@@ -30,6 +30,7 @@ from .core.assembly_io import UP_TO_Z, importer_up, up_to_z_matrix
 from .core.primitives import count_text
 
 EXTENSIONS = (".obj", ".ply", ".stl", ".off", ".glb", ".gltf")
+READS = "OBJ, PLY, STL, OFF, GLB and glTF"  # EXTENSIONS, as a person names them
 MAX_FILE_BYTES = 2 * 1024**3
 
 UP_TO_WORLD = UP_TO_Z  # file axes -> Z-up world, as Blender's importers turn them
@@ -87,11 +88,11 @@ def check_format(path):
         return
     if ext == ".blend":
         raise CliError("a .blend file is read by Blender: run scripts/batch_abstract.py on it "
-                       '(docs/blender.md, "Headless"); this command reads OBJ, PLY, STL, OFF, GLB and glTF')
+                       f'(docs/blender.md, "Headless"); this command reads {READS}')
     if not ext:
-        raise CliError("no file extension, so no known format: name it .obj, .ply, .stl, .off, .glb or .gltf")
-    raise CliError(f"{ext[1:].upper()} files are not read here: export the mesh as OBJ, PLY, STL, OFF, "
-                   "GLB or glTF, or import it into Blender and use the add-on")
+        raise CliError(f"no file extension, so no known format: name it {', '.join(EXTENSIONS[:-1])} or {EXTENSIONS[-1]}")
+    raise CliError(f"{ext[1:].upper()} files are not read here: export the mesh as {READS.replace(' and ', ' or ')}, "
+                   "or import it into Blender and use the add-on")
 
 
 def _point_count(path):

@@ -39,21 +39,23 @@ OFF = {"SHELL": None}  # a flag's value with its step off (the others are boolea
 ON = {flag: getattr(pp, flag) for flag, _ in STEPS.values()}
 
 
+MADE_HERE = {  # shapes none of the inputs has, Z-up: name -> trimesh mesh
+    "cone": lambda trimesh: trimesh.creation.cone(0.5, 1.0, sections=48),
+    "pyramid": lambda trimesh: trimesh.convex.convex_hull([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0], [0, 0, 1.4]]),
+}
+
+
 def made_here(name):
-    """A shape none of the inputs has: a cone (radius 0.5, height 1) or a square pyramid, Z-up."""
     import trimesh
 
-    if name == "cone":
-        mesh = trimesh.creation.cone(0.5, 1.0, sections=48)
-    else:
-        mesh = trimesh.convex.convex_hull([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0], [0, 0, 1.4]])
+    mesh = MADE_HERE[name](trimesh)
     return name, np.asarray(mesh.vertices), np.asarray(mesh.faces), None
 SIZE = 220
 
 
 def load(item):
     """-> (name, vertices, faces, truth Assembly or None)"""
-    if item in ("cone", "pyramid"):
+    if item in MADE_HERE:
         return made_here(item)
     if isinstance(item, str):
         return next(x for x in mesh_inputs(MESHES) if x[0] == item)

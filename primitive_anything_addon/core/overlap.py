@@ -47,24 +47,24 @@ def collapse_duplicates(a: Assembly, plane=None, seed=0):
     size = (hi - lo).max(1)
     rng = np.random.default_rng([seed, 0xD0B1])
     partner = mirror_partners(a, plane) if plane is not None else None
+    # the pairs worth measuring, all at once: one kind, bounding boxes that agree
+    near = NEAR * np.maximum(size[:, None], size[None])
+    apart = np.maximum(np.abs(lo[:, None] - lo[None]).max(-1), np.abs(hi[:, None] - hi[None]).max(-1))
+    close = np.triu((a.kinds[:, None] == a.kinds[None]) & (apart <= near), 1)
     out, gone = a.copy(), set()
-    for i in range(n):
-        for j in range(i + 1, n):
-            if i in gone or j in gone or a.kinds[i] != a.kinds[j]:
-                continue
-            near = NEAR * max(size[i], size[j])
-            if np.abs(lo[i] - lo[j]).max() > near or np.abs(hi[i] - hi[j]).max() > near:
-                continue
-            one, other = a.subset([i]), a.subset([j])
-            if not same_solid(one, other, rng):
-                continue
-            if partner is None or (partner[i] == i and partner[j] == j):
+    for i, j in np.argwhere(close):  # row by row, as i < j
+        if i in gone or j in gone:
+            continue
+        one, other = a.subset([i]), a.subset([j])
+        if not same_solid(one, other, rng):
+            continue
+        if partner is None or (partner[i] == i and partner[j] == j):
+            gone.add(j)
+        elif partner[i] == j:
+            centred = onto_plane(one, plane)[0]
+            if same_solid(centred, one, rng) and same_solid(centred, other, rng):
+                out.translation[i], out.rotation[i], out.scale[i] = centred.translation[0], centred.rotation[0], centred.scale[0]
                 gone.add(j)
-            elif partner[i] == j:
-                centred = onto_plane(one, plane)[0]
-                if same_solid(centred, one, rng) and same_solid(centred, other, rng):
-                    out.translation[i], out.rotation[i], out.scale[i] = centred.translation[0], centred.rotation[0], centred.scale[0]
-                    gone.add(j)
     if not gone:
         return a, 0
     return out.subset([k for k in range(n) if k not in gone]), len(gone)
