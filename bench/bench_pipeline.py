@@ -7,6 +7,7 @@
     .venv/bin/python bench/bench_pipeline.py --count 160 --first-seed 10700000 --quality best --no-images
     .venv/bin/python bench/bench_pipeline.py --count 160 --first-seed 10700000 --decoder truth --no-images
     .venv/bin/python bench/bench_pipeline.py --meshes ../shared/meshes --inside-out --no-images
+    .venv/bin/python bench/bench_pipeline.py --meshes ../shared/meshes --turn 30 --no-images [--no-square]
 
 Methods, each scored in the model frame with metrics.score (DESIGN_NOTES section 2):
 
@@ -100,16 +101,22 @@ def oriented_box(points):
     return Assembly([0], [t], [r], [s])
 
 
-def run_methods(vertices, faces, settings, model, points_ref, details=None, decoded=None):
+def run_methods(vertices, faces, settings, model, points_ref, details=None, decoded=None, frame=None):
     """-> (the model-only pipeline.Result, {method: (assembly, seconds)}); ``details`` receives
     post-processing's info (postprocess_stage); ``decoded`` (model frame), when given, replaces
-    the model's answer (``--decoder truth``)."""
+    the model's answer (``--decoder truth``).
+
+    frame : 4x4, input coordinates -> the frame the scores are taken in (``points_ref``'s);
+        the answers are mapped into it from the pipeline's own (turned square, Settings.square).
+        None: the pipeline's frame.
+    """
     fast = pipeline.Settings(**{**vars(settings), "refine": False, "symmetry": False, "snap": False})
     t = time.perf_counter()
     res = pipeline.abstract_mesh(vertices, faces, fast, model)
     t_model = time.perf_counter() - t
+    to_ref = np.eye(4) if frame is None else frame @ np.linalg.inv(res.matrix)
     if decoded is not None:
-        res.normalized = decoded
+        res.normalized = decoded.transformed(np.linalg.inv(to_ref))
     timings = {}
     t = time.perf_counter()
     refined = pipeline.postprocess_stage(res.normalized.copy(), res.points, res.normals, settings, timings, details)
@@ -117,8 +124,17 @@ def run_methods(vertices, faces, settings, model, points_ref, details=None, deco
     t = time.perf_counter()
     box = oriented_box(points_ref)
     t_box = time.perf_counter() - t
-    out = {"model": (res.normalized, t_model), "refined": (refined, t_model + t_post), "box": (box, t_box)}
+    out = {"model": (res.normalized.transformed(to_ref), t_model), "refined": (refined.transformed(to_ref), t_model + t_post),
+           "box": (box, t_box)}
     return res, out
+
+
+def turned(vertices, truth, degrees):
+    """An input and its truth (or None) turned about z by ``degrees``."""
+    R = np.eye(4)
+    t = np.radians(degrees)
+    R[:2, :2] = [[np.cos(t), -np.sin(t)], [np.sin(t), np.cos(t)]]
+    return normalize.apply(R, vertices), None if truth is None else truth.transformed(R)
 
 
 def count_within_30(count, true_count):
@@ -206,7 +222,7 @@ def write_report(out, rows, source, settings, keys, device, pictured):
 def settings_of(args):
     return pipeline.Settings(n_points=args.points, seed=args.seed, detail=args.detail, quality=args.quality,
                              attempts=args.attempts, max_primitives=args.max_primitives,
-                             complete=not getattr(args, "no_complete", False))
+                             complete=not getattr(args, "no_complete", False), square=not getattr(args, "no_square", False))
 
 
 def evaluate(item, args, draw=True):
@@ -214,6 +230,8 @@ def evaluate(item, args, draw=True):
     from primitive_anything_addon.core.engine import load_model
 
     name, v, f, truth = item
+    if args.turn:  # as the input might stand in a scene: turned about the vertical
+        v, truth = turned(v, truth, args.turn)
     pipeline.COUNT_PRICE, pipeline.COUNT_CAP = args.count_price, not args.no_count_cap
     postprocess.VOLUME_WEIGHT = args.volume_weight
     model = load_model(args.weights)  # cached per process
@@ -228,7 +246,7 @@ def evaluate(item, args, draw=True):
     # --inside-out: the pipeline reads every face wound the other way (an object mirrored by
     # its transform, an export with flipped normals); the reference stays the input's own.
     res, results = run_methods(v, f[:, ::-1] if args.inside_out else f, settings, model, ref, details,
-                               decoded=truth.transformed(M) if args.decoder == "truth" else None)
+                               decoded=truth.transformed(M) if args.decoder == "truth" else None, frame=M)
     by_method = {}
     for m, (a, sec) in results.items():
         by_method[m] = {**scores(a, ref, tp, tl, args.seed), "primitives": len(a), "seconds": sec}
@@ -279,10 +297,14 @@ def main(argv=None):
     ap.add_argument("--attempts", type=int, default=pipeline.Settings.attempts, help="whole answers decoded, the best-fitting kept")
     ap.add_argument("--max-primitives", type=int, default=pipeline.Settings.max_primitives,
                     help="upper bound on the decoded and refined answers (the add-on's Max Primitives)")
+    ap.add_argument("--no-square", action="store_true",
+                    help="read an object turned about the vertical as it lies (Settings.square off)")
     ap.add_argument("--no-complete", action="store_true",
                     help="Fill Missed Parts off: refinement, symmetry and snapping only (a quick draft)")
     ap.add_argument("--inside-out", action="store_true",
                     help="abstract each input with every face wound the other way (normals inward), scored against the input as it is")
+    ap.add_argument("--turn", type=float, default=0.0, metavar="DEGREES",
+                    help="turn every input (and its truth) about the vertical first, as an object might stand in a scene")
     ap.add_argument("--decoder", choices=("model", "truth"), default="model",
                     help="truth: start post-processing from the true primitives (a perfect decoder; synthetic only)")
     ap.add_argument("--images", type=int, help="pictures of the first N inputs only (default: all)")
@@ -298,6 +320,8 @@ def main(argv=None):
         f"{args.count} synthetic objects (training.corpus.make_sample, seeds {args.first_seed}..)"
     if args.decoder == "truth":
         source += "; decoder: the true primitives (a perfect decoder), so 'model' is the truth itself"
+    if args.turn:
+        source += f"; each turned {args.turn:g} degrees about the vertical"
     if args.inside_out:
         source += "; read inside out (every face wound the other way), scored against the inputs as they are"
     keys = SHAPE_KEYS if args.meshes else SHAPE_KEYS + SEG_KEYS

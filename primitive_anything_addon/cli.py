@@ -152,7 +152,8 @@ def abstract_file(path, settings, up="default", model=None):
         score = 0.0
         if len(candidates) > 1:
             pred, _, _ = sample_union_surface(result.normalized, 4096, seed=settings.seed)
-            score = chamfer(result.points, pred)
+            # in the file's units: each candidate's frame is its own (turned square, then scaled)
+            score = chamfer(result.points, pred) / np.cbrt(abs(np.linalg.det(result.matrix[:3, :3])))
         if best is None or score < best[3]:
             best = (result.assembly.transformed(np.linalg.inv(to_world)), result, axis, score)
     return best

@@ -35,7 +35,7 @@ def main():
         for switch in (False, True):
             pp.SWITCH = switch
             # Detail 0.5: the default when the README's caption was written
-            a = pipeline.abstract_mesh(v, f, pipeline.Settings(detail=0.5), model).normalized
+            a = pipeline.abstract_mesh(v, f, pipeline.Settings(detail=0.5), model).assembly.transformed(M)
             panels.append(render_assembly(a, size=SIZE))
             print(name, "with" if switch else "without", f"{len(a)} primitives, kinds {list(a.kinds)}")
         rows.append(side_by_side(panels))

@@ -6,9 +6,10 @@ step changes the answer, without the step and with it.
     .venv/bin/python scripts/render_step.py rows         # -> docs/images/rows.png
     .venv/bin/python scripts/render_step.py volume       # -> docs/images/volume.png
     .venv/bin/python scripts/render_step.py shell        # -> docs/images/shell.png
+    .venv/bin/python scripts/render_step.py square       # -> docs/images/square.png
 
 Synthetic objects (tuning or test seeds, never trained on) come with their truth; real meshes (evaluation only,
-from ../shared/meshes) and the shapes made here (a cone, a pyramid) without.
+from ../shared/meshes, as they are or turned about the vertical) and the shapes made here (a cone, a pyramid) without.
 """
 from __future__ import annotations
 
@@ -20,23 +21,25 @@ import numpy as np
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
 
-from bench.bench_pipeline import mesh_inputs, synthetic_inputs  # noqa: E402
+from bench.bench_pipeline import mesh_inputs, synthetic_inputs, turned  # noqa: E402
 from primitive_anything_addon.core import metrics, normalize, pipeline  # noqa: E402
 from primitive_anything_addon.core import postprocess as pp  # noqa: E402
 from primitive_anything_addon.core.engine import load_model  # noqa: E402
 from primitive_anything_addon.preview import render_assembly, render_points, side_by_side, write_png  # noqa: E402
 
 MESHES = os.path.join(os.path.dirname(ROOT), "shared", "meshes")
-# step -> (postprocess flag, inputs: tuning seeds or real mesh names)
+# step -> (postprocess flag or Settings field, inputs: tuning seeds, real mesh names, (name, degrees turned about z))
 STEPS = {
     "split": ("SPLIT", (10_700_076, 10_700_122, 10_700_027)),  # a chair, an aeroplane, a cabinet
     "solidify": ("SOLIDIFY", ("chair_blockmesh_modern", 10_700_034, 10_700_030)),  # an armchair, a robot, a drum kit
     "rows": ("ROWS", (10_500_161, 10_500_175)),  # open stairs, a train (test objects)
     "volume": ("VOLUME", ("table_blockmesh_square", "chair_lowpoly_01")),  # real meshes: a table, a chair
     "shell": ("SHELL", ("cone", "pyramid")),  # sloped faces, made here
+    "square": ("square", (("bookshelf_blockmesh", 30.0), ("bin_drake", 30.0), ("stool_polyhaven", 30.0))),  # real meshes, turned
 }
+SETTINGS = {"square"}  # steps that are a pipeline.Settings field, on or off; the others are postprocess flags
 OFF = {"SHELL": None}  # a flag's value with its step off (the others are booleans)
-ON = {flag: getattr(pp, flag) for flag, _ in STEPS.values()}
+ON = {flag: getattr(pp, flag) for flag, _ in STEPS.values() if flag not in SETTINGS}
 
 
 MADE_HERE = {  # shapes none of the inputs has, Z-up: name -> trimesh mesh
@@ -59,6 +62,10 @@ def load(item):
         return made_here(item)
     if isinstance(item, str):
         return next(x for x in mesh_inputs(MESHES) if x[0] == item)
+    if isinstance(item, tuple):  # a real mesh turned about the vertical, as it might stand in a scene
+        name, v, f, truth = load(item[0])
+        v, truth = turned(v, truth, item[1])
+        return f"{name} turned {item[1]:g} degrees", v, f, truth
     return next(synthetic_inputs(1, item))
 
 
@@ -74,15 +81,20 @@ def main(argv=None):
         if truth is not None:
             panels.append(render_assembly(truth.transformed(M), size=SIZE))
         for on in (False, True):
-            setattr(pp, flag, ON[flag] if on else OFF.get(flag, False))
-            a = pipeline.abstract_mesh(v, f, pipeline.Settings(), model).normalized
+            if flag in SETTINGS:
+                settings = pipeline.Settings(**{flag: on})
+            else:
+                settings = pipeline.Settings()
+                setattr(pp, flag, ON[flag] if on else OFF.get(flag, False))
+            a = pipeline.abstract_mesh(v, f, settings, model).assembly.transformed(M)
             panels.append(render_assembly(a, size=SIZE))
             print(name, "with" if on else "without", f"{step}: {len(a)} primitives",
                   "" if truth is None else f"({len(truth)} true)")
         if truth is None:  # the truth's column left blank, so the rows line up
             panels.insert(1, np.ones_like(panels[0]))
         rows.append(side_by_side(panels))
-    setattr(pp, flag, ON[flag])
+    if flag not in SETTINGS:
+        setattr(pp, flag, ON[flag])
     out = os.path.join(ROOT, "docs", "images", f"{step}.png")
     write_png(out, np.concatenate(rows, axis=0))
     print(out)

@@ -3,6 +3,7 @@ import json
 import os
 import sys
 
+import numpy as np
 import pytest
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "bench"))
@@ -50,3 +51,14 @@ def test_max_primitives_bounds_the_decoded_and_the_refined_answer(tmp_path):
     (row,) = json.loads((tmp_path / "results.json").read_text()).values()
     assert row["model"]["primitives"] == 5 and 1 <= row["refined"]["primitives"] <= 5
     assert '"max_primitives": 5' in (tmp_path / "README.md").read_text()
+
+
+def test_turn_turns_an_input_and_its_truth_alike():
+    from primitive_anything_addon.core.primitives import Assembly
+
+    truth = Assembly([0], [[1.0, 0.0, 0.5]], [[0.0, 0.0, 0.0]], [[0.5, 0.1, 0.2]])
+    v, t = bench_pipeline.turned(np.array([[1.0, 0.0, 0.5], [0.0, 2.0, 0.0]]), truth, 90.0)
+    np.testing.assert_allclose(v, [[0.0, 1.0, 0.5], [-2.0, 0.0, 0.0]], atol=1e-12)
+    np.testing.assert_allclose(t.translation, [[0.0, 1.0, 0.5]], atol=1e-12)
+    np.testing.assert_allclose(t.matrices()[0][:3, :3] @ np.diag(1 / truth.scale[0]), [[0, -1, 0], [1, 0, 0], [0, 0, 1]], atol=1e-12)
+    assert bench_pipeline.turned(v, None, 10.0)[1] is None

@@ -108,3 +108,33 @@ def test_reexported_weights_are_reloaded(tmp_path):
         os.replace(tmp_path / (name + ".bak"), tmp_path / name)
         os.utime(tmp_path / name, (time.time() + 5, time.time() + 5))
     assert load_model(str(tmp_path)) is not first
+
+
+def turned_about_z(v, degrees):
+    from scipy.spatial.transform import Rotation
+
+    return v @ Rotation.from_euler("z", degrees, degrees=True).as_matrix().T
+
+
+def test_an_object_turned_about_the_vertical_is_read_square():
+    # The same samples, the same frame: the model reads the turned box as it reads the square one.
+    v, f = box_mesh((0, 0, 0), (1, 0.6, 0.4))
+    s = Settings(n_points=1024)
+    square, square_normals, M = input_samples(v, f, s)
+    turned, turned_normals, T = input_samples(turned_about_z(v, 30.0), f, s)
+    np.testing.assert_allclose(turned, square, atol=1e-9)
+    np.testing.assert_allclose(turned_normals, square_normals, atol=1e-9)
+    np.testing.assert_allclose(T[:3, :3], M[:3, :3] @ np.linalg.inv(turned_about_z(np.eye(3), 30.0).T), atol=1e-9)
+    as_it_lies, _, _ = input_samples(turned_about_z(v, 30.0), f, Settings(n_points=1024, square=False))
+    assert np.abs(as_it_lies - square).max() > 0.1
+
+
+def test_a_turned_object_s_result_comes_back_turned(model):
+    v, f = box_mesh((0, 0, 0), (1, 0.6, 0.4))
+    s = Settings(n_points=1024, **FAST)
+    square = abstract_mesh(v, f, s, model)
+    turned = abstract_mesh(turned_about_z(v, 30.0), f, s, model)
+    np.testing.assert_allclose(turned.normalized.matrices(), square.normalized.matrices(), atol=1e-6)
+    R = np.eye(4)
+    R[:3, :3] = turned_about_z(np.eye(3), 30.0).T
+    np.testing.assert_allclose(turned.assembly.matrices(), R @ square.assembly.matrices(), atol=1e-6)

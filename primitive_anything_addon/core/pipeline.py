@@ -70,6 +70,8 @@ class Settings:
     complete : add primitives for parts of the input left uncovered, split one that spans
         several parts and make one solid of plates that outline a part (with refine only)
     outer_only : drop samples on faces buried inside the shape (see visibility.py)
+    square : read an object turned about the vertical square to the axes
+        (normalize.upright_turn); results come back in its own coordinates all the same
     """
 
     n_points: int = 4096
@@ -88,6 +90,7 @@ class Settings:
     snap: bool = True
     complete: bool = True
     outer_only: bool = True
+    square: bool = True
 
     def check(self):
         if not 0 <= self.refine_strength <= 1:
@@ -213,7 +216,8 @@ def abstract_mesh(vertices, faces, settings: Settings | None = None, model=None)
 
 def input_samples(vertices, faces, settings: Settings):
     """The mesh's surface samples in the model frame, as abstract_mesh reads them: on the
-    outer surface (Settings.outer_only), with normals that point out (volume.orient_outward).
+    outer surface (Settings.outer_only), with normals that point out (volume.orient_outward),
+    in a frame turned square to the object's upright faces (Settings.square).
 
     -> points (n, 3), normals (n, 3), M (4x4, input coordinates -> model frame)
     """
@@ -226,6 +230,12 @@ def input_samples(vertices, faces, settings: Settings):
     if settings.outer_only:  # samples are i.i.d., so the first kept ones are a fair subset
         keep = outer_surface_mask(points)
         points, normals = points[keep][: settings.n_points], normals[keep][: settings.n_points]
+    turn = normalize.upright_turn(normals) if settings.square else 0.0
+    if turn:  # the samples of the turned mesh are these samples, turned: no second draw
+        used = np.zeros(len(v), dtype=bool)
+        used[f.ravel()] = True  # the frame is the used vertices' (prepare_mesh), without a second sort
+        T = normalize.turned_frame(normalize.apply(M, v[used]), turn)
+        points, normals, M = normalize.apply(T, points), normalize.apply_normals(T, normals), T @ M
     return points, orient_outward(points, normals, settings.seed), M
 
 
