@@ -131,9 +131,7 @@ def run_methods(vertices, faces, settings, model, points_ref, details=None, deco
 
 def turned(vertices, truth, degrees):
     """An input and its truth (or None) turned about z by ``degrees``."""
-    R = np.eye(4)
-    t = np.radians(degrees)
-    R[:2, :2] = [[np.cos(t), -np.sin(t)], [np.sin(t), np.cos(t)]]
+    R = normalize.turn_about_z(np.radians(degrees))
     return normalize.apply(R, vertices), None if truth is None else truth.transformed(R)
 
 

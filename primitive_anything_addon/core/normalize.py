@@ -73,10 +73,16 @@ def upright_turn(normals, coherence=TURN_COHERENCE, snap=TURN_SNAP):
     return 0.0 if abs(turn) < snap else turn
 
 
-def turned_frame(vertices, turn, target=TARGET_EXTENT):
-    """4x4 similarity that turns model-frame ``vertices`` by ``turn`` about z and puts them
-    back in a model frame of their own (the turned bounding box centred, longest side 1.6)."""
+def turn_about_z(turn):
+    """4x4 rotation by ``turn`` radians about z (counter-clockwise seen from above)."""
     c, s = np.cos(turn), np.sin(turn)
     R = np.eye(4)
     R[:2, :2] = [[c, -s], [s, c]]
+    return R
+
+
+def turned_frame(vertices, turn, target=TARGET_EXTENT):
+    """4x4 similarity that turns model-frame ``vertices`` by ``turn`` about z and puts them
+    back in a model frame of their own (the turned bounding box centred, longest side 1.6)."""
+    R = turn_about_z(turn)
     return normalization_matrix(apply(R, vertices), target) @ R
