@@ -46,11 +46,10 @@ def answers(item, args):
     ref, _ = metrics.visible_surface_points(normalize.apply(M, v), f, metrics.N_SAMPLES, seed=args.seed)
     tp, _, tl = sample_union_surface(truth.transformed(M), metrics.N_SAMPLES, args.seed)
     info = {}
-    res, methods = run_methods(v, f, settings, model, ref, details=info, frame=M)
+    _, methods = run_methods(v, f, settings, model, ref, details=info, frame=M)
     kept = methods["refined"][0]
-    to_ref = M @ np.linalg.inv(res.matrix)  # the options are in the pipeline's frame, turned square
     # The kept answer may differ from its option: completion's additions get their change of kind.
-    options = {**{k: a.transformed(to_ref) for k, a in info["options"].items()}, "kept": kept}
+    options = {**info["options"], "kept": kept}
     rows = {}
     for source, a in options.items():
         if len(a):

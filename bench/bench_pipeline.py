@@ -107,8 +107,8 @@ def run_methods(vertices, faces, settings, model, points_ref, details=None, deco
     the model's answer (``--decoder truth``).
 
     frame : 4x4, input coordinates -> the frame the scores are taken in (``points_ref``'s);
-        the answers are mapped into it from the pipeline's own (turned square, Settings.square).
-        None: the pipeline's frame.
+        the answers, and the ones ``details`` lists, are mapped into it from the pipeline's own
+        (turned square, Settings.square).  None: the pipeline's frame.
     """
     fast = pipeline.Settings(**{**vars(settings), "refine": False, "symmetry": False, "snap": False})
     t = time.perf_counter()
@@ -121,6 +121,8 @@ def run_methods(vertices, faces, settings, model, points_ref, details=None, deco
     t = time.perf_counter()
     refined = pipeline.postprocess_stage(res.normalized.copy(), res.points, res.normals, settings, timings, details)
     t_post = time.perf_counter() - t
+    if details is not None and "options" in details:
+        details["options"] = {k: o.transformed(to_ref) for k, o in details["options"].items()}
     t = time.perf_counter()
     box = oriented_box(points_ref)
     t_box = time.perf_counter() - t
