@@ -7,6 +7,7 @@ step changes the answer, without the step and with it.
     .venv/bin/python scripts/render_step.py volume       # -> docs/images/volume.png
     .venv/bin/python scripts/render_step.py shell        # -> docs/images/shell.png
     .venv/bin/python scripts/render_step.py square       # -> docs/images/square.png
+    .venv/bin/python scripts/render_step.py sheets       # -> docs/images/sheets.png
 
 Synthetic objects (tuning or test seeds, never trained on) come with their truth; real meshes (evaluation only,
 from ../shared/meshes, as they are or turned about the vertical) and the shapes made here (a cone, a pyramid) without.
@@ -36,6 +37,7 @@ STEPS = {
     "volume": ("VOLUME", ("table_blockmesh_square", "chair_lowpoly_01")),  # real meshes: a table, a chair
     "shell": ("SHELL", ("cone", "pyramid")),  # sloped faces, made here
     "square": ("square", (("bookshelf_blockmesh", 30.0), ("bin_drake", 30.0), ("stool_polyhaven", 30.0))),  # real meshes, turned
+    "sheets": ("SHEETS", ("ell", "bottle_fuze", "chair_shapenet_high")),  # an L made here, two real meshes
 }
 SETTINGS = {"square"}  # steps that are a pipeline.Settings field, on or off; the others are postprocess flags
 OFF = {"SHELL": None}  # a flag's value with its step off (the others are booleans)
@@ -45,6 +47,8 @@ ON = {flag: getattr(pp, flag) for flag, _ in STEPS.values() if flag not in SETTI
 MADE_HERE = {  # shapes none of the inputs has, Z-up: name -> trimesh mesh
     "cone": lambda trimesh: trimesh.creation.cone(0.5, 1.0, sections=48),
     "pyramid": lambda trimesh: trimesh.convex.convex_hull([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0], [0, 0, 1.4]]),
+    "ell": lambda trimesh: trimesh.util.concatenate([trimesh.creation.box((1.0, 0.2, 0.2)),  # two bars, one standing
+                                                     trimesh.creation.box((0.2, 0.2, 1.0), trimesh.transformations.translation_matrix((0.4, 0, 0.6)))]),
 }
 
 

@@ -22,7 +22,9 @@
    covers a hollow bookshelf with one box, its shelves hidden inside);
 6. ``fuse`` (fuse.py) makes one primitive of two pieces of one part in every answer
    (completion's stub under a chair's back post, a rear leg and its post on either side of
-   the seat), mirror pairs with their images, where that pays for itself;
+   the seat), mirror pairs with their images, where that pays for itself; then
+   ``drop_sheets`` (sheets.py) makes every answer's films, primitives flattened to the scale
+   floor after pruning (a disc on a bottle's shoulder), pay a primitive's price once more;
 7. ``snap_contacts`` closes the small gaps quantization leaves, mirror pairs kept exact.
    With completion the answers are all snapped, the one with the least
    score + ``cost`` * count + ``FARTHEST_WEIGHT`` * largest gap kept (each primitive must
@@ -47,7 +49,8 @@
    is wrong its misplaced parts fit worse than what refinement builds, and lose.
    (Given the true parts as its decoded answer, the pipeline keeps the count within 30% of
    the truth on 66% of the tuning objects with this step and on 48% without it.)
-9. ``collapse_duplicates`` (overlap.py): two primitives that are one solid become one (a mirror
+9. the kept answer's films pay once more (a change of kind or a split may flatten a part),
+   and ``collapse_duplicates`` (overlap.py): two primitives that are one solid become one (a mirror
    pair that a change of kind made the same disc, which no pruning can halve).
 """
 from __future__ import annotations
@@ -68,6 +71,7 @@ from .primitives import Assembly
 from .refine import PRIMITIVE_COST, starting_point, subsample
 from .refine import refine as refine_assembly
 from .rows import row_members
+from .sheets import drop_sheets
 from .snapping import TOLERANCE as SNAP_TOLERANCE
 from .snapping import snap_contacts
 from .solidify import solidify
@@ -81,6 +85,7 @@ SCRATCH = True  # let an abstraction built from the points alone compete (with c
 BOARDS = True  # ... and one seeded with a box per flat panel (boards.py; with completion)
 SWITCH = True  # let refined primitives change kind (kinds.py), before completion and after the choice
 FUSE = True  # fuse two pieces of one part in every answer (fuse.py), before snapping
+SHEETS = True  # drop primitives flattened to films that the fit alone wants (sheets.py), after fusing
 SPLIT = True  # split the kept answer's primitives that span several parts (split.py; with completion)
 SOLIDIFY = True  # ... and make solid primitives of touching plates that outline one part (solidify.py; with completion)
 ROWS = True  # primitives in a row of equal ones (rows.py) pay ``whole_cost`` in the choice
@@ -158,8 +163,13 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
                 options.append(panels), sources.append("boards")
     progress.stage("choose")
     few, few_normals = subsample(points, normals, seed)  # fusion and the choice need shape, not density
+    sheeting = SHEETS and refine and len(points) and strength > 0
+    unsheeted = lambda o: drop_sheets(o, few, few_normals, mirror=plane, cost=unit(cost) * strength,  # noqa: E731
+                                      seed=seed)
     if FUSE and refine and len(points) and strength > 0:
         options = [fuse(o, few, few_normals, mirror=plane, cost=unit(cost) * strength, seed=seed)[0] for o in options]
+    if sheeting:
+        options = [unsheeted(o)[0] for o in options]
     unsnapped = list(options)
     if snap:
         options = [snap_contacts(o, snap_tolerance, mirror=plane) if len(o) else o for o in options]
@@ -233,12 +243,18 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
         progress.stage("whole")
         whole = refine_assembly(decoded, points, normals, strength, seed, prune=False, merge=False,
                                 cost=unit(cost), mirror=plane)
+        whole = unsheeted(whole)[0] if sheeting else whole
         whole = snap_contacts(whole, snap_tolerance, mirror=plane) if snap else whole  # same count, by the check
         s, far = judge(whole, sample, seed)
         options.append(whole), sources.append("whole")
         worth.append(s + row_cost * strength * len(whole) + hollow(whole) + FARTHEST_WEIGHT * far)
         if worth[-1] < worth[pick]:
             a, after, source = whole, s, "whole"
+    if sheeting:  # the kept answer's last steps (a change of kind, a split) may flatten a part too
+        b, flattened = unsheeted(a)
+        if flattened:
+            a = snap_contacts(b, snap_tolerance, mirror=plane) if snap else b
+            after = score(a, points, seed) if measure else after
     a, collapsed = collapse_duplicates(a, plane, seed)
     if collapsed:  # the union is the same, so is its fit (to within SAME)
         after = score(a, points, seed) if measure else after
