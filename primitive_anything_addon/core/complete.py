@@ -439,12 +439,18 @@ def settle(a: Assembly, new: Assembly, points, normals=None, *, mirror=None, tol
         # kept fragments the new primitives made useless, measured worse)
         cand, _ = prune_primitives(cand, points, s + tolerance, seed, cost, guard=np.inf)
     else:
-        partner = np.where(keep[1] >= 0, keep[1], np.arange(len(cand)))  # unpaired: alone
-        groups = sorted({tuple(sorted({i, int(partner[i])})) for i in range(len(cand))})
+        groups = mirror_groups(keep[1], range(len(cand)))
         # Mirror groups are guarded: a pair of legs goes in one step and leaves the largest
         # gap (held-out objects: HD 0.105 -> 0.096, CD and IoU unchanged, EMD +5%).
         cand = prune_groups(cand, points, groups, s + tolerance, seed, cost, guard=GAP_GUARD)
     return canonicalize(cand)
+
+
+def mirror_groups(partner, members):
+    """The mirror groups of ``members``: (i,) alone or (i, its image), sorted, each once.
+    partner : (n,) mirror_partners' answer, -1 where a primitive is unpaired (it is then alone)"""
+    partner = np.where(partner >= 0, partner, np.arange(len(partner)))
+    return sorted({tuple(sorted({int(i), int(partner[i])})) for i in members})
 
 
 def prune_groups(a: Assembly, points, groups, budget, seed=0, cost=0.0, guard=None):

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .complete import prune_groups
+from .complete import mirror_groups, prune_groups
 from .refine import GAP_GUARD, POLISH_ITERATIONS, optimize
 from .symmetry import mirror_partners
 
@@ -41,9 +41,8 @@ def drop_sheets(a, points, normals=None, *, mirror=None, cost=0.0, seed=0):
     thin = np.flatnonzero(sheets(a))
     if len(thin) == 0 or len(a) < 2 or len(points) == 0:
         return a, 0
-    partner = np.arange(len(a)) if mirror is None else mirror_partners(a, mirror)
-    partner = np.where(partner >= 0, partner, np.arange(len(a)))
-    groups = sorted({tuple(sorted({int(i), int(partner[i])})) for i in thin})
+    partner = np.full(len(a), -1) if mirror is None else mirror_partners(a, mirror)
+    groups = mirror_groups(partner, thin)
     kept = prune_groups(a, points, groups, -np.inf, seed, PRICE * cost, guard=GAP_GUARD)
     dropped = len(a) - len(kept)
     if dropped:
