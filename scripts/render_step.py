@@ -10,7 +10,7 @@ step changes the answer, without the step and with it.
     .venv/bin/python scripts/render_step.py sheets       # -> docs/images/sheets.png
 
 Synthetic objects (tuning or test seeds, never trained on) come with their truth; real meshes (evaluation only,
-from ../shared/meshes, as they are or turned about the vertical) and the shapes made here (a cone, a pyramid) without.
+from ../shared/meshes, as they are or turned about the vertical) and the shapes made here (a cone, a pyramid, an L) without.
 """
 from __future__ import annotations
 

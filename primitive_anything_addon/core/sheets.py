@@ -9,9 +9,9 @@ millimetre of misfit, a disc on a bottle's shoulder.  No true part of the corpus
 (its thinnest half-extent is 0.0039 in the model frame), and in Blender such a film
 flickers on the face it lies on.  Pruning would drop one that is worth less than its price,
 but the steps after it polish without pruning (symmetry, a change of kind, fusion), and
-the decoded parts kept whole are never pruned.  So every
-answer's sheets pay ``PRICE`` primitives' price once more before the choice, and the kept
-answer's after its last steps; the rest takes a few steps to close up.  A sheet that carries
+the decoded parts kept whole are never pruned.  So every answer's sheets pay ``PRICE``
+primitives' price once more before the choice, and the kept answer's after its last steps;
+the rest takes a few steps to close up.  A sheet that carries
 a thin part of the input alone (a glass pane, a sign) is worth far more than that.
 """
 from __future__ import annotations
