@@ -36,5 +36,25 @@ def test_primitives_that_only_overlap_stay():
     out, gone = collapse_duplicates(a)
     assert gone == 0 and out is a
     ball = Assembly([2], [[0.0, 0.0, 0.0]], [[0.0, 0.0, 0.0]], [[0.5, 0.5, 0.5]])
-    box = Assembly([0], [[0.0, 0.0, 0.0]], [[0.0, 0.0, 0.0]], [[0.5, 0.5, 0.5]])
-    assert collapse_duplicates(Assembly.concatenate([ball, box]))[1] == 0  # other kinds: never one
+    box = Assembly([0], [[0.0, 0.0, 0.0]], [[0.0, 0.0, 0.0]], [[0.45, 0.45, 0.45]])
+    assert collapse_duplicates(Assembly.concatenate([ball, box]))[1] == 0  # each sticks out of the other
+
+
+def test_a_primitive_inside_another_goes():
+    body = Assembly([1], [[0.0, 0.0, 0.0]], [[0.0, 0.0, 0.0]], [[0.3, 0.3, 0.6]])
+    core = Assembly([1], [[0.0, 0.0, 0.15]], [[0.0, 0.0, 0.0]], [[0.29, 0.29, 0.3]])  # the same axis, shorter
+    lid = Assembly([0], [[0.0, 0.0, 0.7]], [[0.0, 0.0, 0.0]], [[0.2, 0.2, 0.15]])  # half out of the body
+    out, gone = collapse_duplicates(Assembly.concatenate([core, body, lid]))
+    assert gone == 1 and len(out) == 2
+    np.testing.assert_allclose(out.scale, [body.scale[0], lid.scale[0]])
+
+
+def test_a_mirror_pair_sunk_in_a_body_goes_with_its_image():
+    body = Assembly([1], [[0.0, 0.0, 0.0]], [[0.0, 0.0, 0.0]], [[0.4, 0.4, 0.6]])
+    disc = Assembly([1], [[0.15, 0.0, 0.3]], [[0.0, 0.4, 0.0]], [[0.1, 0.1, 0.01]])
+    arm = Assembly([0], [[0.5, 0.0, 0.0]], [[0.0, 0.0, 0.0]], [[0.2, 0.05, 0.05]])  # it sticks out
+    pair = Assembly.concatenate([body, disc, reflect(disc, X), arm, reflect(arm, X)])
+    assert asymmetry(pair, X) < 1e-9
+    out, gone = collapse_duplicates(pair, X)
+    assert gone == 2 and len(out) == 3
+    assert asymmetry(out, X) < 1e-9

@@ -51,7 +51,8 @@
    the truth on 66% of the tuning objects with this step and on 48% without it.)
 9. the kept answer's films pay once more (a change of kind or a split may flatten a part),
    and ``collapse_duplicates`` (overlap.py): two primitives that are one solid become one (a mirror
-   pair that a change of kind made the same disc, which no pruning can halve).
+   pair that a change of kind made the same disc, which no pruning can halve), and a primitive
+   that another holds whole goes (blades sunk just under a bottle's surface).
 """
 from __future__ import annotations
 
