@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .distance import volumes
 from .primitives import Assembly, exact_bounds, inside_canonical
 from .symmetry import mirror_partners, onto_plane
 
@@ -21,7 +22,6 @@ SAME = 0.9  # one solid: each primitive holds this share of the other's volume
 PROBES = 1024  # random points in a primitive's volume, to measure that share
 NEAR = 0.1  # ... measured only where the two bounding boxes agree within this share of their size
 HELD = 0.97  # a primitive another holds this share of is buried in it
-VOLUME_FACTOR = np.array([8.0, 2.0 * np.pi, 4.0 / 3.0 * np.pi])  # volume / product of half-extents, by kind
 
 
 def _inside_points(one: Assembly, rng):
@@ -95,7 +95,7 @@ def buried(a: Assembly, partner=None, gone=frozenset(), rng=None):
         cols = np.flatnonzero(nests[k])
         share[k, cols] = a.subset(cols).contains(_inside_points(a.subset([k]), rng)).mean(0)
     out = set()
-    for k in np.argsort(np.prod(a.scale, 1) * VOLUME_FACTOR[np.asarray(a.kinds)], kind="stable"):
+    for k in np.argsort(volumes(a), kind="stable"):
         holders = alive & (share[k] >= HELD)
         if not alive[k] or not holders.any():
             continue
