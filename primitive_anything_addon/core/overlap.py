@@ -40,7 +40,8 @@ def same_solid(a: Assembly, b: Assembly, rng) -> bool:
 
 def collapse_duplicates(a: Assembly, plane=None, seed=0):
     """``a`` with every primitive that is the same solid as another removed (with ``plane``, a
-    mirror pair that is one solid becomes one primitive centred on the plane).
+    mirror pair that is one solid becomes one primitive centred on the plane), and every one
+    that another holds whole (``buried``).
 
     -> (assembly, primitives removed).  The same assembly object when there is nothing to do.
     """

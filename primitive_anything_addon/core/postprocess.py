@@ -257,7 +257,7 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
             a = snap_contacts(b, snap_tolerance, mirror=plane) if snap else b
             after = score(a, points, seed) if measure else after
     a, collapsed = collapse_duplicates(a, plane, seed)
-    if collapsed:  # the union is the same, so is its fit (to within SAME)
+    if collapsed:  # the union is nearly the same (overlap.SAME, HELD), its fit a little changed
         after = score(a, points, seed) if measure else after
     info = {"mirror": None if plane is None else plane.to_dict(), "score": (before, after),
             "primitives": (len(assembly), len(a)), "completed": len(a) - len(options[0]), "source": source,
