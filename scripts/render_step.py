@@ -8,9 +8,10 @@ step changes the answer, without the step and with it.
     .venv/bin/python scripts/render_step.py shell        # -> docs/images/shell.png
     .venv/bin/python scripts/render_step.py square       # -> docs/images/square.png
     .venv/bin/python scripts/render_step.py sheets       # -> docs/images/sheets.png
+    .venv/bin/python scripts/render_step.py rings        # -> docs/images/rings.png
 
 Synthetic objects (tuning or test seeds, never trained on) come with their truth; real meshes (evaluation only,
-from ../shared/meshes, as they are or turned about the vertical) and the shapes made here (a cone, a pyramid, an L) without.
+from ../shared/meshes, as they are or turned about the vertical) and the shapes made here (a cone, a pyramid, an L, rings) without.
 """
 from __future__ import annotations
 
@@ -23,7 +24,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
 
 from bench.bench_pipeline import mesh_inputs, synthetic_inputs, turned  # noqa: E402
-from primitive_anything_addon.core import metrics, normalize, pipeline  # noqa: E402
+from primitive_anything_addon.core import complete, metrics, normalize, pipeline  # noqa: E402
 from primitive_anything_addon.core import postprocess as pp  # noqa: E402
 from primitive_anything_addon.core.engine import load_model  # noqa: E402
 from primitive_anything_addon.preview import render_assembly, render_points, side_by_side, write_png  # noqa: E402
@@ -38,15 +39,25 @@ STEPS = {
     "shell": ("SHELL", ("cone", "pyramid")),  # sloped faces, made here
     "square": ("square", (("bookshelf_blockmesh", 30.0), ("bin_drake", 30.0), ("stool_polyhaven", 30.0))),  # real meshes, turned
     "sheets": ("SHEETS", ("ell", "bottle_fuze", "chair_shapenet_high")),  # an L made here, two real meshes
+    "rings": ("RINGS", ("torus", "tyre", "mug")),  # made here
 }
 SETTINGS = {"square"}  # steps that are a pipeline.Settings field, on or off; the others are postprocess flags
 OFF = {"SHELL": None}  # a flag's value with its step off (the others are booleans)
-ON = {flag: getattr(pp, flag) for flag, _ in STEPS.values() if flag not in SETTINGS}
+MODULE = {"RINGS": complete}  # flags of another module than postprocess
+ON = {flag: getattr(MODULE.get(flag, pp), flag) for flag, _ in STEPS.values() if flag not in SETTINGS}
 
 
 MADE_HERE = {  # shapes none of the inputs has, Z-up: name -> trimesh mesh
     "cone": lambda trimesh: trimesh.creation.cone(0.5, 1.0, sections=48),
     "pyramid": lambda trimesh: trimesh.convex.convex_hull([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0], [0, 0, 1.4]]),
+    "torus": lambda trimesh: trimesh.creation.torus(1.0, 0.25),
+    "tyre": lambda trimesh: trimesh.creation.torus(1.0, 0.2).apply_transform(
+        trimesh.transformations.rotation_matrix(np.pi / 2, (1, 0, 0))),  # standing
+    "mug": lambda trimesh: trimesh.util.concatenate([  # an open cup, its floor and a ring for a handle
+        trimesh.creation.annulus(0.4, 0.5, 1.0, sections=48),
+        trimesh.creation.cylinder(0.5, 0.05, sections=48).apply_translation((0, 0, -0.475)),
+        trimesh.creation.torus(0.3, 0.06).apply_transform(trimesh.transformations.rotation_matrix(np.pi / 2, (1, 0, 0)))
+        .apply_translation((0.75, 0, 0))]),
     "ell": lambda trimesh: trimesh.util.concatenate([trimesh.creation.box((1.0, 0.2, 0.2)),  # two bars, one standing
                                                      trimesh.creation.box((0.2, 0.2, 1.0), trimesh.transformations.translation_matrix((0.4, 0, 0.6)))]),
 }
@@ -89,7 +100,7 @@ def main(argv=None):
                 settings = pipeline.Settings(**{flag: on})
             else:
                 settings = pipeline.Settings()
-                setattr(pp, flag, ON[flag] if on else OFF.get(flag, False))
+                setattr(MODULE.get(flag, pp), flag, ON[flag] if on else OFF.get(flag, False))
             a = pipeline.abstract_mesh(v, f, settings, model).assembly.transformed(M)
             panels.append(render_assembly(a, size=SIZE))
             print(name, "with" if on else "without", f"{step}: {len(a)} primitives",
@@ -98,7 +109,7 @@ def main(argv=None):
             panels.insert(1, np.ones_like(panels[0]))
         rows.append(side_by_side(panels))
     if flag not in SETTINGS:
-        setattr(pp, flag, ON[flag])
+        setattr(MODULE.get(flag, pp), flag, ON[flag])
     out = os.path.join(ROOT, "docs", "images", f"{step}.png")
     write_png(out, np.concatenate(rows, axis=0))
     print(out)

@@ -39,6 +39,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import rings
 from .canonical import canonicalize
 from .distance import signed_distance
 from .fit import Layout, drop, evaluate, group_removals, largest_gap, score, score_and_gap
@@ -60,6 +61,8 @@ MIN_HALF = 0.01  # half-thickness floor of a new primitive (a cluster seen from 
 KIND_GAIN = 0.9  # a cylinder or ellipsoid replaces the box if it scores below this times the box
 SPLIT_DEPTH = 3  # levels of cuts of a cluster (a table: top | legs, then pairs, then single legs)
 SPLIT_VOLUME = 0.6  # cut when the two sides' boxes take at most this share of the whole's volume
+RINGS = True  # a cluster with a hole through it is cut round the hole (rings.py) ...
+RING_VOLUME = 0.8  # ... when the sectors' boxes take at most this share of its box's volume
 SPLIT_POINTS = 1024  # a cluster is split on at most this many of its points
 MIN_GAIN = 1e-3  # a round must lower the score by this fraction
 FIT_POINTS = 256  # a cluster is fitted on at most this many of its points (drawn with ``seed``)
@@ -266,7 +269,7 @@ def propose(assembly: Assembly, points, normals=None, *, mirror=None, room=MAX_P
         if mirror is not None and p[rows].mean(0) @ mirror.normal - mirror.offset < -0.25 * VOXEL:
             continue  # the mirror image of a cluster on the positive side
         for depth in range(SPLIT_DEPTH, -1, -1):  # fewer cuts when the parts would not fit
-            part = fit_cluster(p[rows], None if n is None else n[rows], depth, seed=seed)
+            part = fit_cluster(p[rows], None if n is None else n[rows], depth, seed=seed, mirror=mirror)
             if mirror is not None:
                 part = symmetrize(part, mirror)
             if used + len(part) <= room:
@@ -279,14 +282,15 @@ def propose(assembly: Assembly, points, normals=None, *, mirror=None, room=MAX_P
 
 
 # ----------------------------------------------------------------------------- fitting
-def fit_cluster(points, normals=None, depth=SPLIT_DEPTH, seed=0, min_parts=1) -> Assembly:
+def fit_cluster(points, normals=None, depth=SPLIT_DEPTH, seed=0, min_parts=1, mirror=None) -> Assembly:
     """Primitives fitted to a cluster: one per part of its ``volume_split``; empty, with nothing
-    fitted, when it cuts into fewer than ``min_parts`` parts."""
+    fitted, when it cuts into fewer than ``min_parts`` parts.  ``mirror``: the plane the parts
+    will be made symmetric about (a ring's sectors are cut symmetric about it)."""
     rng = np.random.default_rng(seed)
     if len(points) > SPLIT_POINTS:
         pick = rng.choice(len(points), SPLIT_POINTS, replace=False)
         points, normals = points[pick], None if normals is None else normals[pick]
-    cut = volume_split(points, depth)
+    cut = volume_split(points, depth, normals=normals, toward=None if mirror is None else mirror.normal)
     if len(cut) < min_parts:
         return Assembly()
     parts = []
@@ -298,7 +302,7 @@ def fit_cluster(points, normals=None, depth=SPLIT_DEPTH, seed=0, min_parts=1) ->
     return Assembly.concatenate(parts)
 
 
-def volume_split(points, depth=SPLIT_DEPTH, min_points=MIN_CLUSTER_POINTS):
+def volume_split(points, depth=SPLIT_DEPTH, min_points=MIN_CLUSTER_POINTS, normals=None, toward=None):
     """Index arrays of a cluster's parts, from a tree of cuts ``depth`` levels deep, each cut the
     one whose two sides' bounding boxes take least volume; a subtree is kept where its parts'
     boxes take clearly less volume than its own box, else its points stay one part.
@@ -309,24 +313,41 @@ def volume_split(points, depth=SPLIT_DEPTH, min_points=MIN_CLUSTER_POINTS):
     Unlike a fit score it needs no fitting to decide, so only the final parts are fitted.
     """
     _, R, _ = oriented_box(points)  # one frame for the whole tree: oriented boxes are not cheap
-    return _split((points - points.mean(0)) @ R, depth, min_points)[0]
+    n = None if normals is None else normals @ R
+    # where a ring's sectors start: a mirror plane's normal, else the model axes (R's rows)
+    directions = R if toward is None else np.vstack([np.asarray(toward, dtype=float) @ R, R])
+    return _split((points - points.mean(0)) @ R, depth, min_points, directions, n)[0]
 
 
-def _split(u, depth, min_points):
-    """-> (index arrays, their boxes' total volume)"""
+def _split(u, depth, min_points, directions, normals=None):
+    """-> (index arrays, their boxes' total volume); normals (m, 3) in u's axes, or None (no rings)"""
     rows = np.arange(len(u))
-    whole = float(np.prod(np.maximum(u.max(0) - u.min(0), 2.0 * MIN_HALF)))
-    side = best_cut(u, min_points)[0] if depth > 0 else None
-    if side is None:
+    whole = _box_volume(u)
+    if depth == 0:
         return [rows], whole
-    parts, volume = [], 0.0
-    for s in (side, ~side):
-        sub, v = _split(u[s], depth - 1, min_points)
-        parts += [rows[s][r] for r in sub]
-        volume += v
-    if volume > SPLIT_VOLUME * whole:
-        return [rows], whole
+    # No cut across the box's axes saves a ring any volume: cut it round its hole instead
+    ring = rings.sectors(u, normals, directions, min_points, most=4 * depth) if RINGS and normals is not None else None
+    if ring is not None and ring[1] > RING_VOLUME * whole:
+        ring = None
+    side = best_cut(u, min_points)[0]
+    parts, volume = [rows], whole
+    if side is not None:
+        cut, v = [], 0.0
+        for s in (side, ~side):
+            sub, w = _split(u[s], depth - 1, min_points, directions, None if normals is None else normals[s])
+            cut += [rows[s][r] for r in sub]
+            v += w
+        if v <= SPLIT_VOLUME * whole:
+            parts, volume = cut, v
+    # as among the sectors themselves: fewer parts win within SLACK (a ring cut flat in two
+    # halves and then round each takes a little less volume than the ring cut round)
+    if ring is not None and (ring[1] < volume or (len(ring[0]) < len(parts) and ring[1] <= (1.0 + rings.SLACK) * volume)):
+        return ring
     return parts, volume
+
+
+def _box_volume(u):
+    return float(np.prod(np.maximum(u.max(0) - u.min(0), 2.0 * MIN_HALF)))
 
 
 def best_cut(u, min_points=MIN_CLUSTER_POINTS):

@@ -99,7 +99,7 @@ def solidify_group(a, i, points, normals=None, *, mirror=None, cost=0.0, seed=0,
     if own.sum() < 2 * MIN_CLUSTER_POINTS:
         return None
     p, n = pair_cloud(points, normals, own, None if mirror is None else np.isin(ev.own, images), mirror)
-    pieces = fit_cluster(p, n, DEPTH, seed=seed)
+    pieces = fit_cluster(p, n, DEPTH, seed=seed, mirror=mirror)
     if mirror is not None:
         pieces = symmetrize(pieces, mirror) if across else Assembly.concatenate([pieces, reflect(pieces, mirror)])
     if plates(pieces).all():

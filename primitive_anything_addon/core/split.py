@@ -98,7 +98,7 @@ def split_one(a, i, points, normals=None, *, mirror=None, cost=0.0, seed=0, ev=N
     p, n = pair_cloud(points, normals, own, None if mirror is None else (ev.own == j if j != i else own), mirror)
     if len(p) < 2 * MIN_CLUSTER_POINTS:
         return None
-    pieces = fit_cluster(p, n, DEPTH, seed=seed, min_parts=2)  # most tries end here, nothing fitted
+    pieces = fit_cluster(p, n, DEPTH, seed=seed, min_parts=2, mirror=mirror)  # most tries end here, nothing fitted
     if len(pieces) == 0:
         return None
     if mirror is not None:
