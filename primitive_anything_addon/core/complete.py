@@ -19,7 +19,8 @@ round:
    positive side or across it are kept (the others are their mirror images);
 3. each cluster with at least ``MIN_CLUSTER`` of the points (or ``MIN_FAR_POINTS`` when it
    reaches ``FAR_GAP`` from the union: a thin leg) is cut into parts where that
-   saves bounding-box volume (``volume_split``: a table's top and legs, an L's arms), and
+   saves bounding-box volume (``volume_split``: a table's top and legs, an L's arms; a ring
+   round its hole, rings.py), and
    each part gets a primitive fitted to it alone: a small oriented box (principal axes,
    then turned to shrink it), then the best of box, cylinder and ellipsoid after a few
    Levenberg-Marquardt steps (a box unless another kind scores clearly better);

@@ -5,9 +5,10 @@ tables and L shapes but not a ring: half a torus fills its half of the box as th
 torus fills the whole, so no cut saves volume and the ring came out as one disc over its
 hole.  A person blocks a ring out as a loop of short pieces, so a cluster whose points,
 seen along one of its box's axes, leave the middle empty and go all the way round is cut
-into equal sectors about that axis, each fitted alone (a cylinder or a box along the arc):
+into equal sectors about that axis, each fitted alone (a cylinder or a box along the arc),
+provided its wall faces the axis (a hole through it, not a solid's walls with their ends cut off):
 
-    parts, volume = sectors(u, frame)    # u: the cluster in its oriented box's axes
+    parts, volume = sectors(u, normals, directions)   # u, normals: in the cluster's box's axes
 
 The sectors compete with the axis cuts on the same measure, their boxes' total volume
 (each sector's box along its own arc), so a square frame still goes to its four bars.
