@@ -43,7 +43,7 @@ def sectors(u, normals, directions=np.eye(3), min_points=12, most=MAX_SECTORS):
     ring = _hole(u, normals, min_points)
     if ring is None:
         return None
-    k, _, centre = ring
+    k, centre = ring
     i, j = (k + 1) % 3, (k + 2) % 3
     q = u[:, [i, j]] - centre
     angle = np.arctan2(q[:, 1], q[:, 0])
@@ -80,21 +80,22 @@ def _cut(q, height, angle, n, start, min_points):
 
 
 def _hole(u, normals, min_points):
-    """(axis, clear share of the radius, centre in the other two axes) of the widest hole, or None.
+    """(axis, centre in the other two axes) of the widest hole (the largest clear share of the
+    radius), or None.
 
     A hole goes through: its wall faces the axis.  A slice of a solid's walls (a box's sides cut
     off its top and bottom by completion's cuts) leaves the middle as empty, but faces away.
     """
     if len(u) < 4 * min_points:
         return None
-    best = None
+    best, widest = None, -1.0
     for k in range(3):
         p = u[:, [(k + 1) % 3, (k + 2) % 3]]
         lo, hi = p.min(0), p.max(0)
         centre, half = (lo + hi) / 2.0, np.maximum((hi - lo) / 2.0, MIN_HALF)
         q = (p - centre) / half
         inner = float(np.quantile(np.linalg.norm(q, axis=1), INSIDE))
-        if inner < HOLE or (best is not None and inner <= best[1]):
+        if inner < HOLE or inner <= widest:
             continue
         turn = np.floor((np.arctan2(q[:, 1], q[:, 0]) + np.pi) / (2.0 * np.pi) * TURNS).astype(int)
         if np.bincount(np.minimum(turn, TURNS - 1), minlength=TURNS).min() == 0:
@@ -103,5 +104,5 @@ def _hole(u, normals, min_points):
         facing = np.einsum("md,md->m", normals[:, [(k + 1) % 3, (k + 2) % 3]], out)
         if np.mean(facing < -FACING) < INWARD:
             continue
-        best = (k, inner, centre)
+        best, widest = (k, centre), inner
     return best
