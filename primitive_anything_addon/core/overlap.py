@@ -9,19 +9,35 @@ nothing, and an artist finds a second object under the first.  Here such a pair 
 primitive on the plane; without a plane, the later of two equal primitives goes.  A primitive
 that another holds whole (a thin disc sunk in a bottle's body, a block inside a block) adds
 nothing to the union either, and goes too (with a plane, with its mirror image).
+
+Two pieces of one thin bar, end to end, become one as well (``join_pieces``): a 1 mm rod that
+the decoder laid out as 16 collinear boxes.  Refinement merges such pairs too, but five per call
+and none with a plane, so a chain of them outlasts it; and rows.py counts the pieces as a row,
+so the choice prices them as structure.  Pieces side by side (pickets, keys, stacked drawers)
+are structure, and stay: only pieces longest along the line between them join, and only thin
+ones.  Wider pieces end to end (a train's wagons, a tower's tiers) are parts: joining them cost
+the tuning objects RI and fit.
 """
 from __future__ import annotations
 
 import numpy as np
 
+from .canonical import SYMMETRY_GROUPS
 from .distance import volumes
-from .primitives import Assembly, exact_bounds, inside_canonical
-from .symmetry import mirror_partners, onto_plane
+from .primitives import CYLINDER, ELLIPSOID, Assembly, exact_bounds, inside_canonical
+from .refine import MERGE_GAP, MERGE_TURN, frame_extents, spanning
+from .symmetry import mirror_partners, onto_plane, reflect
 
 SAME = 0.9  # one solid: each primitive holds this share of the other's volume
 PROBES = 1024  # random points in a primitive's volume, to measure that share
 NEAR = 0.1  # ... measured only where the two bounding boxes agree within this share of their size
 HELD = 0.97  # a primitive another holds this share of is buried in it
+THIN = 0.04  # model frame: pieces of a bar are at most this wide (1/40 of the object: a rod, a cable, a rail);
+# wider ones end to end are parts (a train's wagons, a tower's tiers), which the decoder gets right
+ELONGATED = 1.5  # ... each this many times longer along the line between them than across
+# ... and alike across it: widths and centres within ACROSS[0] of the wider plus ACROSS[1] (model frame:
+# refinement's noise, about the whole width of a 1 mm rod a metre long)
+ACROSS = (0.1, 0.003)
 
 
 def _inside_points(one: Assembly, rng):
@@ -110,3 +126,99 @@ def buried(a: Assembly, partner=None, gone=frozenset(), rng=None):
             out.add(int(k))
             alive[k] = False
     return out
+
+
+def join_pieces(a: Assembly, plane=None, seed=0):
+    """``a`` with every two pieces of a thin bar, end to end, replaced by one bar: pieces of one
+    kind (boxes, or cylinders along their axis), aligned within refinement's ``MERGE_TURN``,
+    meeting within its ``MERGE_GAP``, at most ``THIN`` wide, each at least ``ELONGATED`` times
+    longer along the line between their centres than across it, and alike across it
+    (``ACROSS``); the closest first and chains in turn, until none is left.  With ``plane`` (``a`` symmetric about it) a pair joins with its
+    mirror image's pair, or centred on the plane when it is its own image.
+
+    -> (assembly, joins made).  The same assembly object when there is nothing to do.
+    """
+    out, joins = a, 0
+    while len(out) >= 2:
+        pair = _joinable(out, plane)
+        if pair is None:
+            break
+        out, made = pair
+        joins += made
+    return out, joins
+
+
+def _bar(a: Assembly, i, j, host=True):
+    """The one bar that pieces i and j of ``a`` make, in the longer one's frame, or None.
+    host: whether i may hand the frame to j when j is the longer (once)."""
+    if a.kinds[i] != a.kinds[j] or a.kinds[i] == ELLIPSOID:
+        return None
+    R = a.rotations()
+    G = SYMMETRY_GROUPS[int(a.kinds[i])]
+    tr = np.einsum("ab,kbc,ac->k", R[i].T @ R[j], G, np.eye(3))
+    if np.arccos(np.clip((tr.max() - 1.0) / 2.0, -1.0, 1.0)) > MERGE_TURN:
+        return None
+    axes, (lo_i, up_i), (lo_j, up_j) = frame_extents(a, i, j)
+    k = int(np.argmax(np.abs(axes @ (a.translation[j] - a.translation[i]))))  # the line between them
+    if a.kinds[i] == CYLINDER and k != 2:
+        return None  # cylinders side by side, or end to end across their axis, are no cylinder
+    if max(lo_i[k], lo_j[k]) - min(up_i[k], up_j[k]) > MERGE_GAP:
+        return None
+    length_i, length_j = up_i[k] - lo_i[k], up_j[k] - lo_j[k]
+    if length_j > length_i and host:
+        return _bar(a, j, i, host=False)
+    wi, wj = np.delete(up_i - lo_i, k), np.delete(up_j - lo_j, k)
+    if max(wi.max(), wj.max()) > THIN or min(length_i / wi.max(), length_j / wj.max()) < ELONGATED:
+        return None  # parts, side by side, or not bars
+    ci, cj = np.delete(up_i + lo_i, k) / 2, np.delete(up_j + lo_j, k) / 2
+    slack = ACROSS[0] * np.maximum(wi, wj) + ACROSS[1]
+    if np.any(np.abs(wi - wj) > slack) or np.any(np.abs(ci - cj) > slack):
+        return None  # one bar does not go on as the other
+    # Across, the bar is the pieces' average by length: a bounding box of two long thin
+    # pieces turned a milliradian apart is wider than either.
+    share = length_j / (length_i + length_j)
+    lo, up = np.empty(3), np.empty(3)
+    lo[k], up[k] = min(lo_i[k], lo_j[k]), max(up_i[k], up_j[k])
+    centre, width = (1 - share) * ci + share * cj, (1 - share) * wi + share * wj
+    rest = [m for m in range(3) if m != k]
+    lo[rest], up[rest] = centre - width / 2, centre + width / 2
+    return spanning(a, i, axes, lo, up)
+
+
+def _joinable(a: Assembly, plane):
+    """The first of ``a``'s pairs that joins, made: -> (assembly, joins) or None."""
+    partner = None
+    for i, j in _pairs_by_distance(a):
+        bar = _bar(a, i, j)
+        if bar is None:
+            continue
+        if plane is None:
+            return _replaced(a, [i, j], bar), 1
+        partner = mirror_partners(a, plane) if partner is None else partner
+        pi, pj = int(partner[i]), int(partner[j])
+        if pi < 0 or pj < 0:
+            continue
+        if {pi, pj} == {i, j}:  # the pair is its own image: one bar on the plane, exactly
+            return _replaced(a, [i, j], onto_plane(bar, plane)[0]), 1
+        if len({i, j, pi, pj}) == 3:  # a piece on the plane meets one and its image: all three join
+            image = ({pi, pj} - {i, j}).pop()
+            whole = _bar(Assembly.concatenate([bar, a.subset([image])]), 0, 1)
+            if whole is None:
+                continue
+            return _replaced(a, [i, j, image], onto_plane(whole, plane)[0]), 2
+        return _replaced(a, [i, j, pi, pj], Assembly.concatenate([bar, reflect(bar, plane)])), 2
+    return None
+
+
+def _pairs_by_distance(a: Assembly):
+    """Pairs (i < j) whose bounding boxes lie within ``MERGE_GAP``, the closest centres first."""
+    lo, hi = exact_bounds(a)
+    apart = np.maximum(lo[:, None] - hi[None], lo[None] - hi[:, None]).max(-1)
+    i, j = np.nonzero(np.triu(apart <= MERGE_GAP, 1))
+    d = np.linalg.norm(a.translation[i] - a.translation[j], axis=1)
+    order = np.argsort(d, kind="stable")
+    return zip(i[order].tolist(), j[order].tolist())
+
+
+def _replaced(a: Assembly, drop, new: Assembly) -> Assembly:
+    return Assembly.concatenate([a.subset([k for k in range(len(a)) if k not in drop]), new])

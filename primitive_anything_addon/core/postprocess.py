@@ -52,7 +52,9 @@
 9. the kept answer's films pay once more (a change of kind or a split may flatten a part),
    and ``collapse_duplicates`` (overlap.py): two primitives that are one solid become one (a mirror
    pair that a change of kind made the same disc, which no pruning can halve), and a primitive
-   that another holds whole goes (blades sunk just under a bottle's surface).
+   that another holds whole goes (blades sunk just under a bottle's surface); last, the pieces
+   of one bar, end to end, become one (``join_pieces``: a thin rod decoded as 16 boxes in a
+   line, which refinement merges five at a time, and none with a plane).
 """
 from __future__ import annotations
 
@@ -66,7 +68,7 @@ from .complete import complete as complete_assembly
 from .fit import score, score_and_gap
 from .fuse import fuse
 from .kinds import switch_kinds
-from .overlap import collapse_duplicates
+from .overlap import collapse_duplicates, join_pieces
 from .price import surcharge, unit
 from .primitives import Assembly
 from .refine import PRIMITIVE_COST, starting_point, subsample
@@ -99,6 +101,7 @@ VOLUME_WEIGHT = 0.04  # 0.02 while the inside was read from the nearest normal (
 # (thin walls, soups whose inside cannot be read) only VOLUME_WEIGHT speaks.  None: off.
 SHELL = (0.2, 0.5)
 SHELL_PENALTY = 1.0  # more than any answer's worth: the veto as a price
+JOIN = True  # two pieces that together are one solid become one at the end (overlap.join_pieces)
 WHOLE = True  # let the decoded parts, kept whole, compete last at ``whole_cost`` (step 8; with completion)
 
 
@@ -257,6 +260,9 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
             a = snap_contacts(b, snap_tolerance, mirror=plane) if snap else b
             after = score(a, points, seed) if measure else after
     a, collapsed = collapse_duplicates(a, plane, seed)
+    if JOIN:
+        a, joined = join_pieces(a, plane, seed)
+        collapsed += joined
     if collapsed:  # the union is nearly the same (overlap.SAME, HELD), its fit a little changed
         after = score(a, points, seed) if measure else after
     info = {"mirror": None if plane is None else plane.to_dict(), "score": (before, after),
