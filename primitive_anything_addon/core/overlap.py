@@ -22,10 +22,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .canonical import SYMMETRY_GROUPS
 from .distance import volumes
 from .primitives import CYLINDER, ELLIPSOID, Assembly, exact_bounds, inside_canonical
-from .refine import MERGE_GAP, MERGE_TURN, frame_extents, spanning
+from .refine import MERGE_GAP, aligned, frame_extents, spanning
 from .symmetry import mirror_partners, onto_plane, reflect
 
 SAME = 0.9  # one solid: each primitive holds this share of the other's volume
@@ -128,13 +127,14 @@ def buried(a: Assembly, partner=None, gone=frozenset(), rng=None):
     return out
 
 
-def join_pieces(a: Assembly, plane=None, seed=0):
+def join_pieces(a: Assembly, plane=None):
     """``a`` with every two pieces of a thin bar, end to end, replaced by one bar: pieces of one
-    kind (boxes, or cylinders along their axis), aligned within refinement's ``MERGE_TURN``,
-    meeting within its ``MERGE_GAP``, at most ``THIN`` wide, each at least ``ELONGATED`` times
-    longer along the line between their centres than across it, and alike across it
-    (``ACROSS``); the closest first and chains in turn, until none is left.  With ``plane`` (``a`` symmetric about it) a pair joins with its
-    mirror image's pair, or centred on the plane when it is its own image.
+    kind (boxes, or cylinders along their axis), aligned (``refine.aligned``) and meeting within
+    refinement's ``MERGE_GAP``, at most ``THIN`` wide, each at least ``ELONGATED`` times longer
+    along the line between their centres than across it, and alike across it (``ACROSS``); the
+    closest first and chains in turn, until none is left.  With ``plane`` (``a`` symmetric
+    about it) a pair joins with its mirror image's pair, or centred on the plane when it is its
+    own image.
 
     -> (assembly, joins made).  The same assembly object when there is nothing to do.
     """
@@ -148,15 +148,12 @@ def join_pieces(a: Assembly, plane=None, seed=0):
     return out, joins
 
 
-def _bar(a: Assembly, i, j, host=True):
+def _bar(a: Assembly, i, j, R=None, host=True):
     """The one bar that pieces i and j of ``a`` make, in the longer one's frame, or None.
-    host: whether i may hand the frame to j when j is the longer (once)."""
-    if a.kinds[i] != a.kinds[j] or a.kinds[i] == ELLIPSOID:
-        return None
-    R = a.rotations()
-    G = SYMMETRY_GROUPS[int(a.kinds[i])]
-    tr = np.einsum("ab,kbc,ac->k", R[i].T @ R[j], G, np.eye(3))
-    if np.arccos(np.clip((tr.max() - 1.0) / 2.0, -1.0, 1.0)) > MERGE_TURN:
+    R: ``a``'s rotations if at hand; host: whether i may hand the frame to j when j is the
+    longer (once)."""
+    R = a.rotations() if R is None else R
+    if a.kinds[i] != a.kinds[j] or a.kinds[i] == ELLIPSOID or not aligned(R[i], R[j], a.kinds[i]):
         return None
     axes, (lo_i, up_i), (lo_j, up_j) = frame_extents(a, i, j)
     k = int(np.argmax(np.abs(axes @ (a.translation[j] - a.translation[i]))))  # the line between them
@@ -166,7 +163,7 @@ def _bar(a: Assembly, i, j, host=True):
         return None
     length_i, length_j = up_i[k] - lo_i[k], up_j[k] - lo_j[k]
     if length_j > length_i and host:
-        return _bar(a, j, i, host=False)
+        return _bar(a, j, i, R, host=False)
     wi, wj = np.delete(up_i - lo_i, k), np.delete(up_j - lo_j, k)
     if max(wi.max(), wj.max()) > THIN or min(length_i / wi.max(), length_j / wj.max()) < ELONGATED:
         return None  # parts, side by side, or not bars
@@ -187,9 +184,9 @@ def _bar(a: Assembly, i, j, host=True):
 
 def _joinable(a: Assembly, plane):
     """The first of ``a``'s pairs that joins, made: -> (assembly, joins) or None."""
-    partner = None
+    partner, R = None, a.rotations()
     for i, j in _pairs_by_distance(a):
-        bar = _bar(a, i, j)
+        bar = _bar(a, i, j, R)
         if bar is None:
             continue
         if plane is None:

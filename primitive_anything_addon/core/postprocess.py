@@ -261,7 +261,7 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
             after = score(a, points, seed) if measure else after
     a, collapsed = collapse_duplicates(a, plane, seed)
     if JOIN:
-        a, joined = join_pieces(a, plane, seed)
+        a, joined = join_pieces(a, plane)
         collapsed += joined
     if collapsed:  # the union is nearly the same (overlap.SAME, HELD), its fit a little changed
         after = score(a, points, seed) if measure else after

@@ -273,13 +273,8 @@ def merge_candidates(a: Assembly):
     R = a.rotations()
     vol = volumes(a)
     for i in range(len(a)):
-        G = SYMMETRY_GROUPS[int(a.kinds[i])]
         for j in range(i + 1, len(a)):
-            if a.kinds[j] != a.kinds[i]:
-                continue
-            # Best alignment of j's frame with i's over j's symmetries: largest trace.
-            tr = np.einsum("ab,kbc,ac->k", R[i].T @ R[j], G, np.eye(3))
-            if np.arccos(np.clip((tr.max() - 1.0) / 2.0, -1.0, 1.0)) > MERGE_TURN:
+            if a.kinds[j] != a.kinds[i] or not aligned(R[i], R[j], a.kinds[i]):
                 continue
             axes, (lo_i, up_i), (lo_j, up_j) = frame_extents(a, i, j)
             if np.any(np.maximum(lo_j - up_i, lo_i - up_j) > MERGE_GAP):  # apart along an axis
@@ -290,6 +285,13 @@ def merge_candidates(a: Assembly):
                 out.append((ratio, i, j, merged))
     out.sort(key=lambda c: c[0])
     return out
+
+
+def aligned(Ri, Rj, kind, turn=MERGE_TURN) -> bool:
+    """Whether two primitives of ``kind`` turned by Ri and Rj are aligned within ``turn`` (rad),
+    up to the shape's symmetries: the best alignment of j's frame with i's, the largest trace."""
+    tr = np.einsum("ab,kbc,ac->k", Ri.T @ Rj, SYMMETRY_GROUPS[int(kind)], np.eye(3))
+    return bool(np.arccos(np.clip((tr.max() - 1.0) / 2.0, -1.0, 1.0)) <= turn)
 
 
 def frame_extents(a: Assembly, host, other):
