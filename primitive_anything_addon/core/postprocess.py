@@ -101,7 +101,7 @@ VOLUME_WEIGHT = 0.04  # 0.02 while the inside was read from the nearest normal (
 # (thin walls, soups whose inside cannot be read) only VOLUME_WEIGHT speaks.  None: off.
 SHELL = (0.2, 0.5)
 SHELL_PENALTY = 1.0  # more than any answer's worth: the veto as a price
-JOIN = True  # two pieces that together are one solid become one at the end (overlap.join_pieces)
+JOIN = True  # the pieces of one thin bar, end to end, become one at the end (overlap.join_pieces)
 WHOLE = True  # let the decoded parts, kept whole, compete last at ``whole_cost`` (step 8; with completion)
 
 
