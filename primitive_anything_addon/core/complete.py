@@ -347,13 +347,14 @@ def _split(u, depth, min_points, directions, normals=None):
     return parts, volume
 
 
-def _volume(extents):
-    """(..., 3) box extents -> (...) volumes, each side at least 2 * MIN_HALF (a flat cluster)."""
+def box_volume(extents):
+    """(..., 3) box extents -> (...) volumes, each side at least 2 * MIN_HALF (a flat cluster);
+    the measure of every cut of the tree, across the axes here and round a hole (rings.py)."""
     return np.prod(np.maximum(extents, 2.0 * MIN_HALF), axis=-1)
 
 
 def _box_volume(u):
-    return float(_volume(u.max(0) - u.min(0)))
+    return float(box_volume(u.max(0) - u.min(0)))
 
 
 def best_cut(u, min_points=MIN_CLUSTER_POINTS):
@@ -369,7 +370,7 @@ def best_cut(u, min_points=MIN_CLUSTER_POINTS):
         # sides of the cut after position i: s[: i + 1] and s[i + 1 :]
         left = np.maximum.accumulate(s, 0) - np.minimum.accumulate(s, 0)
         right = (np.maximum.accumulate(s[::-1], 0) - np.minimum.accumulate(s[::-1], 0))[::-1]
-        total = _volume(left[:-1]) + _volume(right[1:])
+        total = box_volume(left[:-1]) + box_volume(right[1:])
         total[: min_points - 1] = np.inf
         total[m - min_points :] = np.inf
         i = int(np.argmin(total))

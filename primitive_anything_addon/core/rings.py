@@ -17,6 +17,9 @@ from __future__ import annotations
 
 import numpy as np
 
+# complete imports this module; its names are read at call time, so the cycle is harmless
+from . import complete
+
 HOLE = 0.4  # a ring: its points keep this share of its radius clear of its centre ...
 INSIDE = 0.01  # ... all but this share of them
 TURNS = 16  # ... and fill every one of this many angular bins (a C is not a ring) ...
@@ -25,7 +28,6 @@ FACING = 0.5
 SLACK = 0.15  # the fewest sectors (a multiple of 4) whose boxes take at most this much more
 #               volume than the best cut's ...
 MAX_SECTORS = 16  # ... of at most this many
-MIN_HALF = 0.01  # a box's half-extent floor, as completion's
 
 
 def sectors(u, normals, directions=np.eye(3), min_points=12, most=MAX_SECTORS):
@@ -74,7 +76,7 @@ def _cut(q, height, angle, n, start, min_points):
         a = start + t * width
         c, d = np.cos(a), np.sin(a)
         along = np.stack([q[rows] @ [c, d], q[rows] @ [-d, c], height[rows]], axis=1)
-        volume += float(np.prod(np.maximum(np.ptp(along, axis=0), 2.0 * MIN_HALF)))
+        volume += float(complete.box_volume(np.ptp(along, axis=0)))
         parts.append(rows)
     return parts, volume
 
@@ -92,7 +94,7 @@ def _hole(u, normals, min_points):
     for k in range(3):
         p = u[:, [(k + 1) % 3, (k + 2) % 3]]
         lo, hi = p.min(0), p.max(0)
-        centre, half = (lo + hi) / 2.0, np.maximum((hi - lo) / 2.0, MIN_HALF)
+        centre, half = (lo + hi) / 2.0, np.maximum((hi - lo) / 2.0, complete.MIN_HALF)
         q = (p - centre) / half
         inner = float(np.quantile(np.linalg.norm(q, axis=1), INSIDE))
         if inner < HOLE or inner <= widest:
