@@ -30,6 +30,7 @@ WORKERS=${WORKERS:-$(( $(nproc) > 3 ? $(nproc) - 2 : 1 ))}  # corpus generation 
 BATCH=${BATCH:-128}
 REENCODE=${REENCODE:-}                             # e.g. "1024 128": more points through more queries (train.py --reencode)
 OWN_HISTORY=${OWN_HISTORY:-}                       # e.g. 0.25: scheduled sampling (train.py --own-history)
+SQUARE=${SQUARE:-}                                 # 1: samples turned square, as the add-on reads them (train.py --square)
 # the main run's checkpoint when carried, else the newest run's weights (in git; fp16, fresh optimizer)
 INIT=${INIT:-$( [ -f runs/main/ckpt.pt ] && echo runs/main/ckpt.pt || echo training/lineage )}
 export PYTHONUNBUFFERED=1
@@ -39,12 +40,12 @@ mkdir -p "$OUT/run"
 "$PYTHON" -c "import torch; print('torch', torch.__version__, 'cuda', torch.cuda.is_available())"
 "$PYTHON" -m training.train --out "$OUT/run" --init-from "$INIT" --minutes "$MINUTES" --steps 1000000 \
     --batch "$BATCH" --lr 3e-4 --warmup 300 --workers "$WORKERS" --data-seed 2 --val-every 500 \
-    --ckpt-minutes 2 ${REENCODE:+--reencode $REENCODE} ${OWN_HISTORY:+--own-history $OWN_HISTORY} 2>&1 | tr '\r' '\n' | grep -v '^ *[0-9]*%|' | tee "$OUT/train.log"
+    --ckpt-minutes 2 ${REENCODE:+--reencode $REENCODE} ${OWN_HISTORY:+--own-history $OWN_HISTORY} ${SQUARE:+--square} 2>&1 | tr '\r' '\n' | grep -v '^ *[0-9]*%|' | tee "$OUT/train.log"
 "$PYTHON" -m training.export "$OUT/run/ckpt.pt" --out "$OUT/weights"
 # train.log's validation losses are seed 0's draw; the mean of 8 seeded draws goes into model.json, and
 # the paired comparison with the bundled weights (when both read the same points) into evaluate.md
-"$PYTHON" -m training.evaluate "$OUT/weights" --seeds 8 --record > /dev/null
-"$PYTHON" -m training.evaluate primitive_anything_addon/weights "$OUT/weights" --seeds 8 > "$OUT/evaluate.md" 2>&1 || true
+"$PYTHON" -m training.evaluate "$OUT/weights" --seeds 8 --record ${SQUARE:+--square} > /dev/null
+"$PYTHON" -m training.evaluate primitive_anything_addon/weights "$OUT/weights" --seeds 8 ${SQUARE:+--square} > "$OUT/evaluate.md" 2>&1 || true
 cp "$OUT/run/log.jsonl" "$OUT/run/config.json" "$OUT/"
 rm -f "$OUT/run/ckpt.pt" "$OUT/run/"*.tmp  # 45 MB: over what comes back; the exported weights do
 ls -la "$OUT" "$OUT/weights"

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from primitive_anything_addon.core.canonical import canonicalize
+from primitive_anything_addon.core.normalize import upright_turn
 from primitive_anything_addon.core.primitives import CUBOID, CYLINDER, Assembly, exact_bounds, inside_canonical
 from primitive_anything_addon.core.sampling import sample_union_surface
 from primitive_anything_addon.core.tokenizer import encode, decode, encode_with_order
@@ -114,6 +115,37 @@ def test_owner_points_lie_on_their_token_primitive():
         d.scale += 0.0078 * 2 + 0.03 * d.scale.max(1, keepdims=True)
         inside = inside_canonical(d.to_local(p)[np.arange(len(p)), rank[o]], d.kinds[rank[o]])
         assert inside.all()
+
+
+def test_squared_samples_are_the_object_turned_as_the_pipeline_reads_it():
+    """square=True: the sample turned about z until its upright faces meet the axes, the
+    same object in a frame of its own, with the tokens and owners following."""
+    turned = 0
+    for seed in range(40):
+        plain, sq = make_sample(seed), make_sample(seed, square=True)
+        assert_valid(sq)
+        assert sq.family == plain.family and len(sq.tokens) == len(plain.tokens)
+        assert upright_turn(sq.normals) == 0.0  # read square: nothing left to turn
+        if np.array_equal(sq.tokens, plain.tokens):
+            assert np.array_equal(sq.points, plain.points)  # round, already square, or not encodable turned
+            continue
+        turned += 1
+        # one similarity about z maps the plain points onto the squared ones
+        a, b = plain.points.astype(np.float64), sq.points.astype(np.float64)
+        a0, b0 = a - a.mean(0), b - b.mean(0)
+        k = np.linalg.norm(b0) / np.linalg.norm(a0)
+        u, _, vt = np.linalg.svd(a0[:, :2].T @ b0[:, :2])
+        R = (u @ vt).T
+        assert abs(np.linalg.det(R) - 1) < 1e-6
+        assert np.abs(k * a0[:, :2] @ R.T - b0[:, :2]).max() < 1e-4
+        assert np.abs(k * a0[:, 2] - b0[:, 2]).max() < 1e-4
+        assert np.allclose(sq.normals[:, 2], plain.normals[:, 2], atol=1e-5)
+        # owners follow the re-sorted rows: a point lies on the decoded row it names
+        d = decode(sq.tokens)
+        d.scale += 0.0078 * 2 + 0.03 * d.scale.max(1, keepdims=True)
+        own = inside_canonical(d.to_local(b)[np.arange(len(b)), sq.owner], d.kinds[sq.owner])
+        assert own.mean() > 0.99  # jitter may move a point off its part; a wrong owner, most of them
+    assert turned >= 25
 
 
 def test_max_primitives_resamples_instead_of_truncating():

@@ -93,6 +93,14 @@ def test_a_run_with_its_own_history_trains(tmp_path):
     assert log[-1]["step"] == 3 and np.isfinite(log[-1]["val_loss"])
 
 
+def test_a_run_on_squared_samples_trains_and_says_so(tmp_path):
+    out = str(tmp_path / "run")
+    train_main(["--out", out, "--steps", "2", "--val-every", "2", "--square"] + TINY)
+    log = [json.loads(line) for line in open(os.path.join(out, "log.jsonl"))]
+    assert log[-1]["step"] == 2 and np.isfinite(log[-1]["val_loss"])
+    assert json.load(open(os.path.join(out, "config.json")))["args"]["square"] is True
+
+
 def test_loss_decreases_on_a_fixed_batch():
     torch.manual_seed(0)
     cfg = ModelConfig(n_points=64, n_latents=8, max_primitives=24, width=32, depth=2, heads=4, fourier=2)

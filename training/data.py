@@ -50,9 +50,9 @@ class CorpusBatches(torch.utils.data.IterableDataset):
     """
 
     def __init__(self, data_seed, batch_size, n_points, n_latents, max_primitives, start=0, stride=1, pool=8,
-                 shares=None):
+                 shares=None, square=False):
         super().__init__()
-        self.data_seed, self.batch_size, self.shares = data_seed, batch_size, shares
+        self.data_seed, self.batch_size, self.shares, self.square = data_seed, batch_size, shares, square
         self.n_points, self.n_latents, self.max_primitives = n_points, n_latents, max_primitives
         self.start, self.stride, self.pool = start, stride, pool
 
@@ -69,7 +69,7 @@ class CorpusBatches(torch.utils.data.IterableDataset):
             for _ in range(self.batch_size * self.pool):
                 seed = train_seed(self.data_seed, index)
                 samples.append(make_sample(seed, n_points=self.n_points, max_primitives=self.max_primitives,
-                                           shares=self.shares))
+                                           shares=self.shares, square=self.square))
                 index += step
             samples.sort(key=lambda s: len(s.tokens))
             batches = [samples[i : i + self.batch_size] for i in range(0, len(samples), self.batch_size)]
@@ -117,7 +117,8 @@ def own_history(model, points, normals, rows, p, generator=None):
     return torch.where(hit, guess, rows)
 
 
-def validation_samples(count, n_points, max_primitives, offset=0):
+def validation_samples(count, n_points, max_primitives, offset=0, square=False):
     from training.corpus import make_sample
 
-    return [make_sample(VALIDATION_SEED + offset + k, n_points=n_points, max_primitives=max_primitives) for k in range(count)]
+    return [make_sample(VALIDATION_SEED + offset + k, n_points=n_points, max_primitives=max_primitives, square=square)
+            for k in range(count)]

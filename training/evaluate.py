@@ -33,14 +33,14 @@ def load(path):
     return model
 
 
-def evaluate(paths, seeds=8, val_count=VAL_COUNT, chamfer_weight=CHAMFER_WEIGHT):
+def evaluate(paths, seeds=8, val_count=VAL_COUNT, chamfer_weight=CHAMFER_WEIGHT, square=False):
     """-> [(path, {part: (seeds,) array})] for each model, on the same samples and draws."""
     models = [load(p) for p in paths]
     cfg = models[0].cfg
     if any((m.cfg.n_points, m.cfg.max_primitives, m.cfg.n_latents) != (cfg.n_points, cfg.max_primitives, cfg.n_latents)
            for m in models):
         raise ValueError("the models read different points or sequence lengths; compare like with like")
-    val = validation_samples(val_count, cfg.n_points, cfg.max_primitives)
+    val = validation_samples(val_count, cfg.n_points, cfg.max_primitives, square=square)
     loss_fn = PrimitiveLoss(chamfer_weight=chamfer_weight)
     device = torch.device("cpu")
     out = []
@@ -65,13 +65,13 @@ def report(results):
     return "\n".join(lines)
 
 
-def record(path, parts, seeds, val_count):
+def record(path, parts, seeds, val_count, square=False):
     """Keep the evaluation in an exported folder's model.json, beside the one draw training logged."""
     config = os.path.join(path, CONFIG_FILE)
     with open(config, encoding="utf-8") as fh:
         meta = json.load(fh)
     meta.setdefault("training", {})["validation_over_seeds"] = {
-        "seeds": seeds, "val_count": val_count, "loss_sd": round(float(parts["loss"].std()), 4),
+        "seeds": seeds, "val_count": val_count, "square": square, "loss_sd": round(float(parts["loss"].std()), 4),
         **{k: round(float(v.mean()), 4) for k, v in parts.items()}}
     tmp = config + ".tmp"
     with open(tmp, "w", encoding="utf-8") as fh:
@@ -86,6 +86,7 @@ def main(argv=None):
     ap.add_argument("--val-count", type=int, default=VAL_COUNT, help="held-out samples, as train.py --val-count")
     ap.add_argument("--chamfer-weight", type=float, default=CHAMFER_WEIGHT, help="as train.py --chamfer-weight")
     ap.add_argument("--threads", type=int, default=0, help="torch threads (0 = torch default)")
+    ap.add_argument("--square", action="store_true", help="the held-out samples turned square, as train.py --square")
     ap.add_argument("--record", action="store_true", help="write each folder's result into its model.json")
     args = ap.parse_args(argv)
     if args.seeds < 1 or args.val_count < 1:
@@ -93,7 +94,7 @@ def main(argv=None):
     if args.threads:
         torch.set_num_threads(args.threads)
     try:
-        results = evaluate(args.weights, args.seeds, args.val_count, args.chamfer_weight)
+        results = evaluate(args.weights, args.seeds, args.val_count, args.chamfer_weight, args.square)
     except (FileNotFoundError, ValueError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
@@ -101,7 +102,7 @@ def main(argv=None):
     if args.record:
         for path, parts in results:
             if os.path.isdir(path):
-                record(path, parts, args.seeds, args.val_count)
+                record(path, parts, args.seeds, args.val_count, args.square)
     return 0
 
 

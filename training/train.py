@@ -51,6 +51,9 @@ def parse_args(argv=None):
                     help="weights of the " + ", ".join(f"{lo}-{hi}" for lo, hi, _ in COUNT_BUCKETS)
                          + " primitive buckets in the training stream (default the paper's "
                          + " ".join(f"{p:g}" for _, _, p in COUNT_BUCKETS) + "; validation keeps the paper's)")
+    ap.add_argument("--square", action="store_true",
+                    help="train and validate on samples turned square to their upright faces, as the add-on reads "
+                         "every input (corpus.sample.squared)")
     ap.add_argument("--workers", type=int, default=1, help="data loader processes per training process")
     ap.add_argument("--val-every", type=int, default=250)
     ap.add_argument("--val-count", type=int, default=VAL_COUNT)
@@ -188,9 +191,9 @@ def main(argv=None):
     loss_fn = PrimitiveLoss(chamfer_weight=args.chamfer_weight).to(device)
 
     stream = CorpusBatches(args.data_seed, args.batch, cfg.n_points, cfg.n_latents, cfg.max_primitives, start=data_base + rank, stride=world,
-                           shares=args.count_shares)
+                           shares=args.count_shares, square=args.square)
     loader = torch.utils.data.DataLoader(stream, batch_size=None, num_workers=args.workers, persistent_workers=args.workers > 0, prefetch_factor=4 if args.workers else None)
-    val = validation_samples(args.val_count, cfg.n_points, cfg.max_primitives) if rank == 0 else []
+    val = validation_samples(args.val_count, cfg.n_points, cfg.max_primitives, square=args.square) if rank == 0 else []
 
     log_path = os.path.join(args.out, "log.jsonl")
     if rank == 0:

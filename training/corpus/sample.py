@@ -15,14 +15,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from primitive_anything_addon.core.canonical import canonicalize
-from primitive_anything_addon.core.primitives import Assembly
+from primitive_anything_addon.core.normalize import normalization_matrix, upright_turn
+from primitive_anything_addon.core.primitives import Assembly, exact_bounds
 from primitive_anything_addon.core.tokenizer import N_ROTATION, decode, encode_with_order
 
 from .augment import augmented_points
 from .builders import FAMILIES
 from .complexity import MAX_PRIMITIVES, accept, draw_target, propose
 from .geometry import hidden_primitives
-from .pose import SCALE_LIMIT, normalized, pose
+from .pose import SCALE_LIMIT, normalized, pose, rotation_z
 
 BUILD_TRIES = 12  # draws per sample; the last one accepts any count <= max_primitives
 
@@ -101,15 +102,49 @@ def make_object(seed_or_rng, max_primitives=MAX_PRIMITIVES, family=None, shares=
     raise RuntimeError(f"no valid object after {BUILD_TRIES} draws (family={family!r})")
 
 
+def squared(assembly: Assembly, tokens, rank, points, normals):
+    """The sample turned square as the pipeline reads it (pipeline.input_samples).
+
+    The add-on turns every input about z until its upright faces meet the x and y axes
+    (normalize.upright_turn, read from the samples' normals) before the decoder sees it, so
+    a decoder trained on squared samples learns the headings it is shown.  The turn comes
+    from the augmented normals, as it would from a scan's.  Unchanged where no turn is found
+    or the turned object would not encode (a scale past the last bin, a non-canonical row,
+    two parts on one row).  returns (assembly, tokens, rank, points, normals).
+    """
+    turn = upright_turn(normals)
+    if turn == 0.0:
+        return assembly, tokens, rank, points, normals
+    R = rotation_z(turn)
+    M = np.eye(4)
+    M[:3, :3] = R
+    turned = assembly.transformed(M)
+    lo, hi = exact_bounds(turned)
+    N = normalization_matrix(np.stack([lo.min(0), hi.max(0)]))
+    k, shift = N[0, 0], N[:3, 3]
+    turned = Assembly(turned.kinds, turned.translation * k + shift, turned.rotation, turned.scale * k)
+    if turned.scale.max() > SCALE_LIMIT:
+        return assembly, tokens, rank, points, normals
+    new_tokens, new_rank = encode_with_order(turned)
+    if len(np.unique(new_tokens, axis=0)) < len(new_tokens) or not fixed_point(new_tokens):
+        return assembly, tokens, rank, points, normals
+    p = (points.astype(np.float64) @ R.T * k + shift).astype(np.float32)
+    n = (normals.astype(np.float64) @ R.T).astype(np.float32)
+    return turned, new_tokens, new_rank, p, n
+
+
 def make_sample(seed: int, n_points: int = 1024, max_primitives: int = MAX_PRIMITIVES, family: str | None = None,
-                shares=None) -> Sample:
+                shares=None, square: bool = False) -> Sample:
     """The training sample for ``seed``.
 
     seed : int;  n_points : points per sample;  max_primitives : longest token sequence
     (objects are resampled, never truncated, to fit);  family : force one family;
-    shares : the count buckets' weights (complexity.draw_target), the paper's by default.
+    shares : the count buckets' weights (complexity.draw_target), the paper's by default;
+    square : turned square to its upright faces, as the add-on reads it (``squared``).
     """
     object_rng, point_rng = np.random.default_rng(seed).spawn(2)
     name, assembly, tokens, rank = make_object(object_rng, max_primitives, family, shares)
     points, normals, owner = augmented_points(assembly, n_points, point_rng)
+    if square:
+        assembly, tokens, rank, points, normals = squared(assembly, tokens, rank, points, normals)
     return Sample(tokens, points, normals, rank[owner], name)
