@@ -8,6 +8,7 @@
     .venv/bin/python bench/bench_pipeline.py --count 160 --first-seed 10700000 --decoder truth --no-images
     .venv/bin/python bench/bench_pipeline.py --meshes ../shared/meshes --inside-out --no-images
     .venv/bin/python bench/bench_pipeline.py --meshes ../shared/meshes --turn 30 --no-images [--no-square]
+    .venv/bin/python bench/bench_pipeline.py --count 160 --first-seed 10700000 --model-only --no-images --jobs 2 --weights W
 
 Methods, each scored in the model frame with metrics.score (DESIGN_NOTES section 2):
 
@@ -19,6 +20,9 @@ Methods, each scored in the model frame with metrics.score (DESIGN_NOTES section
 object's own primitives, as the tokenizer quantizes them, are the decoded answer that
 post-processing starts from.  "model" is then the truth itself and "refined" what the
 pipeline makes of it: how far the post-processing would let a better-trained decoder go.
+``--model-only`` skips post-processing (no "refined" rows): the same "model" scores as a full
+run's, for 160 tuning objects in under 2 minutes instead of about 25, a training candidate's
+first screen.
 
 Synthetic objects come from ``training.corpus.make_sample`` with seeds >= 10_500_000
 (never used for training; ``--first-seed 10700000`` gives the tuning objects, on which
@@ -101,10 +105,10 @@ def oriented_box(points):
     return Assembly([0], [t], [r], [s])
 
 
-def run_methods(vertices, faces, settings, model, points_ref, details=None, decoded=None, frame=None):
+def run_methods(vertices, faces, settings, model, points_ref, details=None, decoded=None, frame=None, refine=True):
     """-> (the model-only pipeline.Result, {method: (assembly, seconds)}); ``details`` receives
     post-processing's info (postprocess_stage); ``decoded`` (model frame), when given, replaces
-    the model's answer (``--decoder truth``).
+    the model's answer (``--decoder truth``); ``refine`` False: no "refined" method (``--model-only``).
 
     frame : 4x4, input coordinates -> the frame the scores are taken in (``points_ref``'s);
         the answers, and the ones ``details`` lists, are mapped into it from the pipeline's own
@@ -117,17 +121,17 @@ def run_methods(vertices, faces, settings, model, points_ref, details=None, deco
     to_ref = np.eye(4) if frame is None else frame @ np.linalg.inv(res.matrix)
     if decoded is not None:
         res.normalized = decoded.transformed(np.linalg.inv(to_ref))
-    timings = {}
-    t = time.perf_counter()
-    refined = pipeline.postprocess_stage(res.normalized.copy(), res.points, res.normals, settings, timings, details)
-    t_post = time.perf_counter() - t
+    out = {"model": (res.normalized.transformed(to_ref), t_model)}
+    if refine:
+        t = time.perf_counter()
+        refined = pipeline.postprocess_stage(res.normalized.copy(), res.points, res.normals, settings, {}, details)
+        out["refined"] = (refined.transformed(to_ref), t_model + time.perf_counter() - t)
     if details is not None and "options" in details:
         details["options"] = {k: o.transformed(to_ref) for k, o in details["options"].items()}
     t = time.perf_counter()
     box = oriented_box(points_ref)
     t_box = time.perf_counter() - t
-    out = {"model": (res.normalized.transformed(to_ref), t_model), "refined": (refined.transformed(to_ref), t_model + t_post),
-           "box": (box, t_box)}
+    out["box"] = (box, t_box)
     return res, out
 
 
@@ -187,7 +191,7 @@ def averages(rows, keys, methods):
     return "\n".join(lines)
 
 
-def write_report(out, rows, source, settings, keys, device, pictured):
+def write_report(out, rows, source, settings, keys, device, pictured, methods=METHODS):
     body = [
         "# Pipeline benchmark",
         "",
@@ -203,15 +207,16 @@ def write_report(out, rows, source, settings, keys, device, pictured):
         "",
         "## Averages",
         "",
-        averages(rows, keys, METHODS),
+        averages(rows, keys, methods),
         "",
         "## Per mesh",
         "",
-        table(rows, keys, METHODS),
+        table(rows, keys, methods),
         "",
     ]
     if pictured:
-        body += ["## Pictures (input: visible-surface samples | model | refined)", "",
+        shown = " | ".join(m for m in methods if m != "box")
+        body += [f"## Pictures (input: visible-surface samples | {shown})", "",
                  f"The first {pictured} of {len(rows)} inputs." if pictured < len(rows) else "", ""]
         body += [f"**{name}**\n\n![{name}](images/{name}.png)\n" for name, _ in rows[:pictured]]
     with open(os.path.join(out, "README.md"), "w", encoding="utf-8") as fh:
@@ -246,19 +251,21 @@ def evaluate(item, args, draw=True):
     # --inside-out: the pipeline reads every face wound the other way (an object mirrored by
     # its transform, an export with flipped normals); the reference stays the input's own.
     res, results = run_methods(v, f[:, ::-1] if args.inside_out else f, settings, model, ref, details,
-                               decoded=truth.transformed(M) if args.decoder == "truth" else None, frame=M)
+                               decoded=truth.transformed(M) if args.decoder == "truth" else None, frame=M,
+                               refine=not args.model_only)
     by_method = {}
     for m, (a, sec) in results.items():
         by_method[m] = {**scores(a, ref, tp, tl, args.seed), "primitives": len(a), "seconds": sec}
         if truth is not None:  # the issue's target: a count within 30% of the truth
             by_method[m]["count_within_30"] = count_within_30(len(a), len(truth))
             by_method[m]["true_primitives"] = len(truth)
-    by_method["refined"]["source"] = details.get("source")  # which answer post-processing kept
+    if "refined" in by_method:
+        by_method["refined"]["source"] = details.get("source")  # which answer post-processing kept
     print(name, " ".join(f"{m}: CD {r['chamfer']:.4f} IoU {r['voxel_iou']:.3f} n={r['primitives']} "
                          f"{r['seconds']:.1f}s" for m, r in by_method.items()), flush=True)
     if draw:
         picture(os.path.join(args.out, "images", f"{name}.png"), ref, ref_normals,
-                [results["model"][0], results["refined"][0]])
+                [results[m][0] for m in ("model", "refined") if m in results])
     return name, by_method
 
 
@@ -307,6 +314,8 @@ def main(argv=None):
                     help="turn every input (and its truth) about the vertical first, as an object might stand in a scene")
     ap.add_argument("--decoder", choices=("model", "truth"), default="model",
                     help="truth: start post-processing from the true primitives (a perfect decoder; synthetic only)")
+    ap.add_argument("--model-only", action="store_true",
+                    help="the decoder's answer alone, no post-processing (no 'refined' rows): a candidate's quick screen")
     ap.add_argument("--images", type=int, help="pictures of the first N inputs only (default: all)")
     ap.add_argument("--no-images", action="store_true", help="no pictures (as --images 0)")
     ap.add_argument("--jobs", type=int, default=1, help="inputs scored in parallel processes (times are per process)")
@@ -335,9 +344,10 @@ def main(argv=None):
             rows.append(row)
             save_results(args.out, rows)
     device = f"{os.cpu_count()} CPU cores, NumPy inference, {args.jobs} process(es)"
-    write_report(args.out, rows, source, settings, keys, device, pictured)
+    methods = tuple(m for m in METHODS if not (args.model_only and m == "refined"))
+    write_report(args.out, rows, source, settings, keys, device, pictured, methods)
     print()
-    print(averages(rows, keys, METHODS))
+    print(averages(rows, keys, methods))
 
 
 if __name__ == "__main__":

@@ -62,3 +62,17 @@ def test_turn_turns_an_input_and_its_truth_alike():
     np.testing.assert_allclose(t.translation, [[0.0, 1.0, 0.5]], atol=1e-12)
     np.testing.assert_allclose(t.matrices()[0][:3, :3] @ np.diag(1 / truth.scale[0]), [[0, -1, 0], [1, 0, 0], [0, 0, 1]], atol=1e-12)
     assert bench_pipeline.turned(v, None, 10.0)[1] is None
+
+
+def test_model_only_scores_the_decoder_alone_as_the_full_run_does(tmp_path):
+    # the quick screen's 'model' row is the full run's to the last digit, and nothing is refined
+    full, quick = tmp_path / "full", tmp_path / "quick"
+    bench_pipeline.main(["--count", "1", "--first-seed", "10700003", "--images", "1", "--out", str(full)])
+    bench_pipeline.main(["--count", "1", "--first-seed", "10700003", "--images", "1", "--model-only", "--out", str(quick)])
+    (a,) = json.loads((full / "results.json").read_text()).values()
+    (b,) = json.loads((quick / "results.json").read_text()).values()
+    assert set(b) == {"model", "box"}
+    assert {k: v for k, v in b["model"].items() if k != "seconds"} == {k: v for k, v in a["model"].items() if k != "seconds"}
+    report = (quick / "README.md").read_text()
+    assert "| refined |" not in report and "samples | model)" in report
+    assert len(os.listdir(quick / "images")) == 1
