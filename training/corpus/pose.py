@@ -39,10 +39,16 @@ def random_rotation(rng):
     ])
 
 
-def normalized(assembly: Assembly) -> Assembly:
-    """The assembly scaled and shifted so its exact bounds are centred, longest side 1.6."""
+def normalizing(assembly: Assembly):
+    """4x4 similarity (a uniform scale and a shift) that centres the assembly's exact bounds, longest side 1.6."""
     lo, hi = exact_bounds(assembly)
-    M = normalization_matrix(np.stack([lo.min(0), hi.max(0)]))
+    return normalization_matrix(np.stack([lo.min(0), hi.max(0)]))
+
+
+def normalized(assembly: Assembly, M=None) -> Assembly:
+    """The assembly scaled and shifted so its exact bounds are centred, longest side 1.6
+    (M: its ``normalizing`` matrix, when at hand)."""
+    M = normalizing(assembly) if M is None else M
     k = M[0, 0]  # a uniform scale: the rotation is untouched
     return Assembly(assembly.kinds, assembly.translation * k + M[:3, 3], assembly.rotation, assembly.scale * k)
 

@@ -15,15 +15,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from primitive_anything_addon.core.canonical import canonicalize
-from primitive_anything_addon.core.normalize import normalization_matrix, upright_turn
-from primitive_anything_addon.core.primitives import Assembly, exact_bounds
+from primitive_anything_addon.core.normalize import upright_turn
+from primitive_anything_addon.core.primitives import Assembly
 from primitive_anything_addon.core.tokenizer import N_ROTATION, decode, encode_with_order
 
 from .augment import augmented_points
 from .builders import FAMILIES
 from .complexity import MAX_PRIMITIVES, accept, draw_target, propose
 from .geometry import hidden_primitives
-from .pose import SCALE_LIMIT, normalized, pose, rotation_z
+from .pose import SCALE_LIMIT, normalized, normalizing, pose, rotated, rotation_z
 
 BUILD_TRIES = 12  # draws per sample; the last one accepts any count <= max_primitives
 
@@ -116,13 +116,10 @@ def squared(assembly: Assembly, tokens, rank, points, normals):
     if turn == 0.0:
         return assembly, tokens, rank, points, normals
     R = rotation_z(turn)
-    M = np.eye(4)
-    M[:3, :3] = R
-    turned = assembly.transformed(M)
-    lo, hi = exact_bounds(turned)
-    N = normalization_matrix(np.stack([lo.min(0), hi.max(0)]))
-    k, shift = N[0, 0], N[:3, 3]
-    turned = Assembly(turned.kinds, turned.translation * k + shift, turned.rotation, turned.scale * k)
+    turned = rotated(assembly, R)
+    N = normalizing(turned)
+    turned = normalized(turned, N)
+    k, shift = N[0, 0], N[:3, 3]  # the points follow the same similarity
     if turned.scale.max() > SCALE_LIMIT:
         return assembly, tokens, rank, points, normals
     new_tokens, new_rank = encode_with_order(turned)
