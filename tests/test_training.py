@@ -101,6 +101,26 @@ def test_a_run_on_squared_samples_trains_and_says_so(tmp_path):
     assert json.load(open(os.path.join(out, "config.json")))["args"]["square"] is True
 
 
+def test_bf16_autocast_gives_the_float32_loss_closely_and_the_run_says_so(tmp_path):
+    torch.manual_seed(0)
+    cfg = ModelConfig(n_points=64, n_latents=8, max_primitives=24, width=32, depth=2, heads=4, fourier=2)
+    model, loss_fn = PrimitiveTransformer(cfg), PrimitiveLoss()
+    batch = next(iter(CorpusBatches(1, 4, 64, 8, 24, pool=1)))
+    losses = []
+    for bf16 in (False, True):
+        torch.manual_seed(1)  # the same Gumbel draw for both
+        with torch.autocast("cpu", dtype=torch.bfloat16, enabled=bf16):
+            out = model(*batch[:3])
+        assert (out["t"].dtype == torch.bfloat16) is bf16
+        losses.append(float(loss_fn({k: v.float() for k, v in out.items()}, batch[2], batch[3])[0]))
+    assert losses[1] == pytest.approx(losses[0], rel=0.02) and losses[1] != losses[0]
+    out = str(tmp_path / "run")
+    train_main(["--out", out, "--steps", "2", "--val-every", "2", "--bf16"] + TINY)
+    log = [json.loads(line) for line in open(os.path.join(out, "log.jsonl"))]
+    assert log[-1]["step"] == 2 and np.isfinite(log[-1]["val_loss"])
+    assert json.load(open(os.path.join(out, "config.json")))["args"]["bf16"] is True
+
+
 def test_loss_decreases_on_a_fixed_batch():
     torch.manual_seed(0)
     cfg = ModelConfig(n_points=64, n_latents=8, max_primitives=24, width=32, depth=2, heads=4, fourier=2)
