@@ -90,3 +90,40 @@ def test_mirror_pairs_stay_exact():
     assert asymmetry(out, plane) < 1e-9
     tops = out.translation[:, 2] + out.scale[:, 2]
     assert np.allclose(np.sort(tops)[:4], -0.05)
+
+
+def bottle(gap=0.09, tilt=0.0):
+    """A body cylinder and a narrower neck on its axis (z), the neck ``gap`` short of the body's cap."""
+    neck_half = 0.1
+    return Assembly([1, 1], [[0, 0, 0.3], [0, 0, -0.2 - gap - neck_half]], [[0, 0, 0], [tilt, 0, 0]],
+                    [[0.26, 0.26, 0.5], [0.16, 0.16, neck_half]])
+
+
+def solid_bottle(q):
+    """The input's inside: the body and the neck with no gap, a little wider than the parts."""
+    q = np.atleast_2d(q)
+    r = np.hypot(q[:, 0], q[:, 1])
+    return ((r < 0.28) & (q[:, 2] > -0.2) & (q[:, 2] < 0.8)) | ((r < 0.18) & (q[:, 2] <= -0.2) & (q[:, 2] > -0.6))
+
+
+@pytest.mark.parametrize("tilt", [0.0, np.radians(3.0)])
+def test_a_wide_gap_through_the_inputs_inside_closes_and_buries_the_end(tilt):
+    a = bottle(0.09, tilt)
+    assert np.allclose(snap_contacts(a, tolerance=0.02).matrices(), a.matrices())  # too wide for plain snapping
+    out = snap_contacts(a, tolerance=0.02, inside=solid_bottle)
+    ends = out.translation[1] + np.array([[0, 0, 0], [0.16, 0, 0], [-0.16, 0, 0], [0, 0.16, 0], [0, -0.16, 0]]) \
+        @ out.rotations()[1].T + out.scale[1, 2] * out.rotations()[1][:, 2]
+    assert (ends[:, 2] > -0.2 - 1e-9).all()  # the neck's whole end is inside the body: no cap is left bare
+    assert ends[0, 2] < -0.2 + 0.02  # ... and only just
+    bottom = out.translation[1] - out.scale[1, 2] * out.rotations()[1][:, 2]
+    assert np.allclose(bottom, a.translation[1] - a.scale[1, 2] * a.rotations()[1][:, 2])  # the far end stays
+    assert np.allclose(out.matrices()[0], a.matrices()[0])
+
+
+def test_a_wide_gap_stays_where_the_input_is_not_there_or_the_gap_is_too_wide():
+    a = bottle(0.09)
+    air = lambda q: np.zeros(len(np.atleast_2d(q)), dtype=bool)  # noqa: E731
+    assert np.allclose(snap_contacts(a, tolerance=0.02, inside=air).matrices(), a.matrices())
+    far = bottle(0.3)
+    assert np.allclose(snap_contacts(far, tolerance=0.02, inside=lambda q: np.ones(len(q), bool)).matrices(),
+                       far.matrices())

@@ -110,7 +110,8 @@ def test_the_choice_pays_for_the_volume_each_answer_misses(monkeypatch):
     assert max(fills.values()) >= pp.SHELL[1]
     for source, fill in fills.items():
         missed = pp.VOLUME_WEIGHT * (1 - fill) + (pp.SHELL_PENALTY if fill < pp.SHELL[0] else 0.0)
-        assert worth[True][source] - worth[False][source] == pytest.approx(missed, abs=1e-12)
+        # (to BLAS rounding: where the arrays lie in memory moves the last digits of a fit)
+        assert worth[True][source] - worth[False][source] == pytest.approx(missed, abs=1e-7)
     assert fills["decoded"] < pp.SHELL[0]  # the shell misses most of it, and pays the veto
     assert worth[True]["decoded"] - worth[False]["decoded"] > pp.SHELL_PENALTY
 
@@ -174,3 +175,10 @@ def test_a_pyramid_is_blocked_out_solid_not_as_the_plates_that_fit_its_faces():
     assert fills["decoded"] < pp.SHELL[0] and fills["completed"] < pp.SHELL[0]  # shells ...
     assert worth["completed"] - pp.SHELL_PENALTY < worth[details["source"]]  # ... that would have won
     assert details["source"] != "completed" and solid.iou(kept) >= pp.SHELL[1]  # a ziggurat of solids
+
+
+def test_solid_contains_reads_the_inside_at_any_point(box_solid):
+    q = np.array([[0, 0, 0], [0.5, 0.3, 0.2], [0.7, 0, 0], [0, 0, 0.5]])
+    np.testing.assert_array_equal(box_solid.contains(q), [True, True, False, False])
+    points, normals = cloud(BOX)
+    assert not Solid(points, np.zeros_like(normals)).contains(q).any()  # no orientation to read: nothing inside

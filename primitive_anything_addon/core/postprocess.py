@@ -54,7 +54,12 @@
    pair that a change of kind made the same disc, which no pruning can halve), and a primitive
    that another holds whole goes (blades sunk just under a bottle's surface); last, the pieces
    of one bar, end to end, become one (``join_pieces``: a thin rod decoded as 16 boxes in a
-   line, which refinement merges five at a time, and none with a plane).
+   line, which refinement merges five at a time, and none with a plane).  Then, with
+   ``SNAP_INSIDE`` (off: measured, not adopted), snapping once more, now closing only gaps (up to
+   ``snapping.INSIDE_TOLERANCE`` wide) where all a part's extension sweeps is the input's
+   inside (volume.Solid.contains): a bottle's neck stopping short of its body leaves a hole in the
+   blockout and bares the body's cap, 0.19 from the bottle's surface.  After the choice, so
+   that it changes no answer's chance, only the kept one's holes.
 """
 from __future__ import annotations
 
@@ -94,6 +99,9 @@ SOLIDIFY = True  # ... and make solid primitives of touching plates that outline
 ROWS = True  # primitives in a row of equal ones (rows.py) pay ``whole_cost`` in the choice
 VOLUME = True  # the choice between answers also weighs the input's volume each one misses or adds
 # ... this much, as 1 - volume IoU (volume.py): a shell of plates over a rounded shape is not a blockout
+# Last, snapping closes wider gaps through the input's inside (snapping.INSIDE_TOLERANCE).  Off: with the
+# bundled decoder it changes 6 of the 160 tuning objects within noise (docs/experiments.md)
+SNAP_INSIDE = False
 VOLUME_WEIGHT = 0.04  # 0.02 while the inside was read from the nearest normal (docs/experiments.md)
 # A shell is not a blockout: an answer that fills less than SHELL[0] of the input's inside loses
 # to any that fills at least SHELL[1] of it (plates leaning on a cone or a pyramid, whose
@@ -175,6 +183,10 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
     if sheeting:
         options = [unsheeted(o)[0] for o in options]
     unsnapped = list(options)
+    volume_on = VOLUME and VOLUME_WEIGHT and len(options) > 1 and few_normals is not None and len(few)
+    reading = few_normals is not None and len(few) and (volume_on or (snap and SNAP_INSIDE and refine))
+    solid = Solid(few, few_normals, seed) if reading else None
+    inside = solid.contains if solid is not None and snap and SNAP_INSIDE and refine else None
     if snap:
         options = [snap_contacts(o, snap_tolerance, mirror=plane) if len(o) else o for o in options]
     needed = measure or len(options) > 1
@@ -223,10 +235,8 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
     # solidify makes them solid (an armchair's arms), so the surface picks first; another
     # answer that misses less volume (a smooth head's solid parts against a shell of plates)
     # then takes its place if it is worth less finished too.
-    volume_on = VOLUME and VOLUME_WEIGHT and len(options) > 1 and few_normals is not None and len(few)
-    solid = Solid(few, few_normals, seed) if volume_on else None
     hollow = lambda o: 0.0  # noqa: E731
-    if solid is not None:  # finish() reads ``worth``, the surface's part of it
+    if volume_on:  # finish() reads ``worth``, the surface's part of it
         fills = [solid.iou(a if i == pick else o) for i, o in enumerate(options)]
         hollow = _hollow_price(solid, max(fills))
         full = [w + hollow(fill=f) for w, f in zip(worth, fills)]
@@ -248,7 +258,7 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
         whole = refine_assembly(decoded, points, normals, strength, seed, prune=False, merge=False,
                                 cost=unit(cost), mirror=plane)
         whole = unsheeted(whole)[0] if sheeting else whole
-        whole = snap_contacts(whole, snap_tolerance, mirror=plane) if snap else whole  # same count, by the check
+        whole = snapped(whole) if snap else whole  # same count, by the check
         s, far = judge(whole, sample, seed)
         options.append(whole), sources.append("whole")
         worth.append(s + row_cost * strength * len(whole) + hollow(whole) + FARTHEST_WEIGHT * far)
@@ -257,13 +267,16 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
     if sheeting:  # the kept answer's last steps (a change of kind, a split) may flatten a part too
         b, flattened = unsheeted(a)
         if flattened:
-            a = snap_contacts(b, snap_tolerance, mirror=plane) if snap else b
+            a = snapped(b) if snap else b
             after = score(a, points, seed) if measure else after
     a, collapsed = collapse_duplicates(a, plane, seed)
     if JOIN:
         a, joined = join_pieces(a, plane)
         collapsed += joined
     if collapsed:  # the union is nearly the same (overlap.SAME, HELD), its fit a little changed
+        after = score(a, points, seed) if measure else after
+    if inside is not None and len(a):  # last: the kept answer's holes through the input's inside close
+        a = snap_contacts(a, 0.0, mirror=plane, inside=inside)  # tolerance 0: those alone, not a second pass
         after = score(a, points, seed) if measure else after
     info = {"mirror": None if plane is None else plane.to_dict(), "score": (before, after),
             "primitives": (len(assembly), len(a)), "completed": len(a) - len(options[0]), "source": source,

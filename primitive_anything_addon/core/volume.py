@@ -52,13 +52,23 @@ class Solid:
         rng = np.random.default_rng([seed, 0x501D])
         self.probes = rng.uniform(lo - pad, hi + pad, size=(probes, 3))
         self.inside = np.zeros(probes, dtype=bool)
+        self._read = None  # (points, normals, soften, scale) once the orientation can be read
         if len(p) < 2:
             return
         at_samples, soften = surface_winding(p, n, rng)
         on_surface = float(np.median(at_samples))
         if abs(on_surface) < 1e-9:  # no orientation to read (normals that cancel out)
             return
-        self.inside = winding(self.probes, p, n, soften) * (0.5 / on_surface) > 0.5
+        self._read = (p, n, soften, 0.5 / on_surface)
+        self.inside = self.contains(self.probes)
+
+    def contains(self, queries):
+        """(k, 3) -> (k,) bool: which queries are inside the input (none when its normals say nothing)."""
+        q = np.asarray(queries, dtype=np.float64).reshape(-1, 3)
+        if self._read is None:
+            return np.zeros(len(q), dtype=bool)
+        p, n, soften, scale = self._read
+        return winding(q, p, n, soften) * scale > 0.5
 
     def iou(self, assembly) -> float:
         """Volume IoU of the assembly's union with the input, 0..1 (1 for no volume at all)."""
