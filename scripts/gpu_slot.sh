@@ -14,6 +14,8 @@
 #     OUT=/tmp/gpu_smoke MINUTES=0.3 WORKERS=1 BATCH=8 REENCODE="1024 128" PYTHON=.venv/bin/python bash scripts/gpu_slot.sh
 #   and with scheduled sampling (bench/bench_history.py: a right history fixes much of the count):
 #     OUT=/tmp/gpu_smoke MINUTES=0.3 WORKERS=1 BATCH=8 OWN_HISTORY=0.25 PYTHON=.venv/bin/python bash scripts/gpu_slot.sh
+#   and in bfloat16 (train.py --bf16: 1.46x the float32 step on this machine's CPU; untried on a GPU):
+#     OUT=/tmp/gpu_smoke MINUTES=0.3 WORKERS=1 BATCH=8 BF16=1 PYTHON=.venv/bin/python bash scripts/gpu_slot.sh
 #   The device's image has Python 3.12, NumPy 2.5 and torch 2.11 (no trimesh, which training does
 #   not need). The last smoke test above also ran under NumPy 2.4.6 and torch 2.13 (a Python 3.11
 #   venv with numpy>=2, torch, scipy and tqdm; 2026-12-23), as did tests/ (438 passed).
@@ -30,7 +32,9 @@ WORKERS=${WORKERS:-$(( $(nproc) > 3 ? $(nproc) - 2 : 1 ))}  # corpus generation 
 BATCH=${BATCH:-128}
 REENCODE=${REENCODE:-}                             # e.g. "1024 128": more points through more queries (train.py --reencode)
 OWN_HISTORY=${OWN_HISTORY:-}                       # e.g. 0.25: scheduled sampling (train.py --own-history)
-SQUARE=${SQUARE:-}                                 # 1: samples turned square, as the add-on reads them (train.py --square)
+SQUARE=${SQUARE-1}                                 # samples turned square, as the add-on reads them (train.py --square);
+                                                   # on by default since training/lineage is a squared run; SQUARE= for plain ones
+BF16=${BF16:-}                                     # 1: the forward pass under bfloat16 autocast (train.py --bf16)
 # the main run's checkpoint when carried, else the newest run's weights (in git; fp16, fresh optimizer)
 INIT=${INIT:-$( [ -f runs/main/ckpt.pt ] && echo runs/main/ckpt.pt || echo training/lineage )}
 export PYTHONUNBUFFERED=1
@@ -40,7 +44,7 @@ mkdir -p "$OUT/run"
 "$PYTHON" -c "import torch; print('torch', torch.__version__, 'cuda', torch.cuda.is_available())"
 "$PYTHON" -m training.train --out "$OUT/run" --init-from "$INIT" --minutes "$MINUTES" --steps 1000000 \
     --batch "$BATCH" --lr 3e-4 --warmup 300 --workers "$WORKERS" --data-seed 2 --val-every 500 \
-    --ckpt-minutes 2 ${REENCODE:+--reencode $REENCODE} ${OWN_HISTORY:+--own-history $OWN_HISTORY} ${SQUARE:+--square} 2>&1 | tr '\r' '\n' | grep -v '^ *[0-9]*%|' | tee "$OUT/train.log"
+    --ckpt-minutes 2 ${REENCODE:+--reencode $REENCODE} ${OWN_HISTORY:+--own-history $OWN_HISTORY} ${SQUARE:+--square} ${BF16:+--bf16} 2>&1 | tr '\r' '\n' | grep -v '^ *[0-9]*%|' | tee "$OUT/train.log"
 "$PYTHON" -m training.export "$OUT/run/ckpt.pt" --out "$OUT/weights"
 # train.log's validation losses are seed 0's draw; the mean of 8 seeded draws goes into model.json, and
 # the paired comparison with the bundled weights (when both read the same points) into evaluate.md
