@@ -27,20 +27,15 @@ sys.path.insert(0, ROOT)
 from training.data import CorpusBatches  # noqa: E402
 from training.loss import PrimitiveLoss  # noqa: E402
 from training.model import ModelConfig, PrimitiveTransformer  # noqa: E402
-from training.train import load_start  # noqa: E402
+from training.train import batch_loss, load_start, optimizer_step  # noqa: E402
 
 WEIGHTS = os.path.join(ROOT, "primitive_anything_addon", "weights")
 
 
 def step(model, loss_fn, opt, batch, bf16):
-    """One training step as train.py takes it.  -> loss"""
-    pts, nrm, rows, lengths = batch
-    with torch.autocast("cpu", dtype=torch.bfloat16, enabled=bf16):
-        out = model(pts, nrm, rows)
-    loss, _ = loss_fn({k: v.float() for k, v in out.items()}, rows, lengths)
-    opt.zero_grad(set_to_none=True)
-    loss.backward()
-    opt.step()
+    """One training step as train.py takes it (exact histories).  -> loss"""
+    loss, _ = batch_loss(model, loss_fn, *batch, bf16=bf16)
+    optimizer_step(model, opt, loss)
     return float(loss.detach())
 
 

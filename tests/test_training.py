@@ -16,7 +16,7 @@ from training.data import (TRAIN_SEED_BASE, VALIDATION_SEED, CorpusBatches, jitt
 from training.export import chain, main as export_main  # noqa: E402
 from training.loss import PrimitiveLoss, euler_to_matrix  # noqa: E402
 from training.model import ModelConfig, PrimitiveTransformer  # noqa: E402
-from training.train import main as train_main  # noqa: E402
+from training.train import batch_loss, main as train_main  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 TINY = ["--width", "32", "--depth", "2", "--heads", "4", "--n-points", "64", "--n-latents", "8",
@@ -108,11 +108,10 @@ def test_bf16_autocast_gives_the_float32_loss_closely_and_the_run_says_so(tmp_pa
     batch = next(iter(CorpusBatches(1, 4, 64, 8, 24, pool=1)))
     losses = []
     for bf16 in (False, True):
-        torch.manual_seed(1)  # the same Gumbel draw for both
         with torch.autocast("cpu", dtype=torch.bfloat16, enabled=bf16):
-            out = model(*batch[:3])
-        assert (out["t"].dtype == torch.bfloat16) is bf16
-        losses.append(float(loss_fn({k: v.float() for k, v in out.items()}, batch[2], batch[3])[0]))
+            assert (model(*batch[:3])["t"].dtype == torch.bfloat16) is bf16
+        torch.manual_seed(1)  # the same Gumbel draw for both
+        losses.append(float(batch_loss(model, loss_fn, *batch, bf16=bf16)[0]))
     assert losses[1] == pytest.approx(losses[0], rel=0.02) and losses[1] != losses[0]
     out = str(tmp_path / "run")
     train_main(["--out", out, "--steps", "2", "--val-every", "2", "--bf16"] + TINY)

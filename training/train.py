@@ -133,6 +133,25 @@ def validate(model, loss_fn, val, n_latents, device, seed=0):
     return {k: v / count for k, v in totals.items()}
 
 
+def batch_loss(net, loss_fn, pts, nrm, rows, lengths, history=None, bf16=False):
+    """One batch's loss, the forward pass under bfloat16 autocast with ``bf16`` (--bf16).
+
+    The loss reads float32 logits: its Gumbel bins and Chamfer distances are fine differences.
+    -> (loss, parts)
+    """
+    with torch.autocast(pts.device.type, dtype=torch.bfloat16, enabled=bf16):
+        out = net(pts, nrm, rows, history)
+    return loss_fn({k: v.float() for k, v in out.items()}, rows, lengths)
+
+
+def optimizer_step(model, opt, loss):
+    """Backward, gradients clipped to norm 1, one AdamW step."""
+    opt.zero_grad(set_to_none=True)
+    loss.backward()
+    torch.nn.utils.clip_grad_norm_(model.parameters(), 1.0)
+    opt.step()
+
+
 def save(path, model, opt, step, args, data_base, started_step, training_info, elapsed_s):
     tmp = path + ".tmp"
     torch.save(
@@ -227,13 +246,8 @@ def main(argv=None):
                 g["lr"] = lr_at(step, args, elapsed)
             with torch.autocast(device.type, dtype=torch.bfloat16, enabled=args.bf16):
                 history = own_history(model, pts, nrm, jitter_history(rows, args.history_noise), args.own_history)
-                out = ddp(pts, nrm, rows, history)
-            # the loss reads float32 logits: its Gumbel bins and Chamfer distances are fine differences
-            loss, parts = loss_fn({k: v.float() for k, v in out.items()}, rows, lengths)
-            opt.zero_grad(set_to_none=True)
-            loss.backward()
-            torch.nn.utils.clip_grad_norm_(model.parameters(), 1.0)
-            opt.step()
+            loss, parts = batch_loss(ddp, loss_fn, pts, nrm, rows, lengths, history, args.bf16)
+            optimizer_step(model, opt, loss)
             step += 1
             seen += len(lengths) * world
             value = float(loss.detach())
