@@ -183,10 +183,6 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
     if sheeting:
         options = [unsheeted(o)[0] for o in options]
     unsnapped = list(options)
-    volume_on = VOLUME and VOLUME_WEIGHT and len(options) > 1 and few_normals is not None and len(few)
-    reading = few_normals is not None and len(few) and (volume_on or (snap and SNAP_INSIDE and refine))
-    solid = Solid(few, few_normals, seed) if reading else None
-    inside = solid.contains if solid is not None and snap and SNAP_INSIDE and refine else None
     if snap:
         options = [snap_contacts(o, snap_tolerance, mirror=plane) if len(o) else o for o in options]
     needed = measure or len(options) > 1
@@ -235,8 +231,10 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
     # solidify makes them solid (an armchair's arms), so the surface picks first; another
     # answer that misses less volume (a smooth head's solid parts against a shell of plates)
     # then takes its place if it is worth less finished too.
+    volume_on = VOLUME and VOLUME_WEIGHT and len(options) > 1 and few_normals is not None and len(few)
+    solid = Solid(few, few_normals, seed) if volume_on else None
     hollow = lambda o: 0.0  # noqa: E731
-    if volume_on:  # finish() reads ``worth``, the surface's part of it
+    if solid is not None:  # finish() reads ``worth``, the surface's part of it
         fills = [solid.iou(a if i == pick else o) for i, o in enumerate(options)]
         hollow = _hollow_price(solid, max(fills))
         full = [w + hollow(fill=f) for w, f in zip(worth, fills)]
@@ -275,8 +273,11 @@ def postprocess(assembly: Assembly, points, normals=None, *, refine=True, symmet
         collapsed += joined
     if collapsed:  # the union is nearly the same (overlap.SAME, HELD), its fit a little changed
         after = score(a, points, seed) if measure else after
-    if inside is not None and len(a):  # last: the kept answer's holes through the input's inside close
-        a = snap_contacts(a, 0.0, mirror=plane, inside=inside)  # tolerance 0: those alone, not a second pass
+    if SNAP_INSIDE and snap and refine and few_normals is not None and len(few) and len(a):
+        # last: the kept answer's holes through the input's inside close (tolerance 0: those
+        # alone, not a second plain pass)
+        solid = Solid(few, few_normals, seed) if solid is None else solid
+        a = snap_contacts(a, 0.0, mirror=plane, inside=solid.contains)
         after = score(a, points, seed) if measure else after
     info = {"mirror": None if plane is None else plane.to_dict(), "score": (before, after),
             "primitives": (len(assembly), len(a)), "completed": len(a) - len(options[0]), "source": source,
